@@ -1,0 +1,36 @@
+"""ament_python package softinduct_ros (colcon build, ros2 run) and pip-installable in a venv."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "softinduct_ros"
+
+# Node executables (``ros2 run softinduct_ros <name>``) and the umbrella CLI.
+NODE_EXECUTABLES: dict[str, str] = {}
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=[PACKAGE, f"{PACKAGE}.*"]),
+    package_data={PACKAGE: ["py.typed"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.yaml")),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="softinduct developers",
+    maintainer_email="dev@softinduct.invalid",
+    description="Closed-loop control of soft pneumatic robots from inductance sensors (ROS 2).",
+    license="Apache-2.0",
+    python_requires=">=3.10",
+    entry_points={
+        "console_scripts": [
+            "softinduct = softinduct_ros.cli.main:main",
+            *(f"{name} = {target}" for name, target in NODE_EXECUTABLES.items()),
+        ],
+    },
+)

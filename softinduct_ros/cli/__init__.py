@@ -1,0 +1,1 @@
+"""The ``softinduct`` umbrella command (argparse; see :mod:`softinduct_ros.cli.main`)."""
