@@ -22,7 +22,8 @@ hash_files() { cat "$@" | sha256sum | cut -d' ' -f1; }
 check_prerequisites() {
   command -v "$PYTHON" >/dev/null 2>&1 || die "no '$PYTHON' found: install Python 3.10-3.13 (or set PYTHON=/path/to/python3)."
   local version
-  version=$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+  version=$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null) \
+    || die "'$PYTHON' does not run: install Python 3.10-3.13 (or set PYTHON=/path/to/python3)."
   case "$version" in
     3.10|3.11|3.12|3.13) ;;
     *) die "Python $version is not supported: the ROS 2 Kilted wheels need CPython 3.10-3.13; install one and run 'make setup PYTHON=python3.X'." ;;

@@ -1,0 +1,122 @@
+"""Process runtime of the node executables: init, spin, clean shutdown on SIGINT/SIGTERM.
+
+rclpy's own signal handlers shut the context down at once, after which a node can no longer
+publish its last words (a vented valve command, the chip put to sleep, a closed bag). So the
+runtime installs its own SIGINT/SIGTERM handlers that only request a stop; the spin loop notices
+within one wait period, calls each node's ``close()`` while the context is still valid, then
+destroys the nodes and shuts rclpy down.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+from collections.abc import Callable, Sequence
+from types import FrameType
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, Executor, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from softinduct_ros.errors import SoftinductError
+
+__all__ = ["NodeFactory", "StopRequest", "run_nodes", "main_for"]
+
+NodeFactory = Callable[[], Node]
+
+# Upper bound on how long a stop request waits for the executor to return from a wait.
+_WAIT_PERIOD_S = 0.05
+
+
+class StopRequest:
+    """A stop flag set from signal handlers (or by a node, e.g. when a sequence ends)."""
+
+    def __init__(self) -> None:
+        self._event = threading.Event()
+        self.exit_code = 0
+
+    def request(self, exit_code: int = 0) -> None:
+        """Ask the runtime to stop; the first non-zero exit code wins."""
+        if exit_code and not self.exit_code:
+            self.exit_code = exit_code
+        self._event.set()
+
+    @property
+    def requested(self) -> bool:
+        """True once a stop was requested."""
+        return self._event.is_set()
+
+
+def _install_signal_handlers(stop: StopRequest) -> None:
+    def handler(signum: int, _frame: FrameType | None) -> None:
+        stop.request()
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def _close_node(node: Node) -> None:
+    close = getattr(node, "close", None)
+    if callable(close):
+        try:
+            close()
+        except Exception as err:  # noqa: BLE001 - shutdown must reach every node
+            node.get_logger().error(f"error while closing: {err}")
+    node.destroy_node()
+
+
+def run_nodes(
+    factories: Sequence[NodeFactory],
+    args: Sequence[str] | None = None,
+    executor_factory: Callable[[], Executor] = SingleThreadedExecutor,
+) -> int:
+    """Create the nodes, spin them until SIGINT/SIGTERM or a stop request, close them cleanly.
+
+    Args:
+        factories: callables each returning a node. A node with a ``stop_request`` attribute
+            (see :class:`~softinduct_ros.nodes.base.SoftinductNode`) gets the runtime's
+            :class:`StopRequest`, so it can end the process itself (e.g. a finished sequence).
+        args: command line (default ``sys.argv``), honouring ``--ros-args``.
+        executor_factory: the executor to spin the nodes with.
+
+    Returns:
+        The process exit status: 0 on a clean stop, 2 when a node refused its configuration
+        (the reason is printed as one ``ERROR:`` line), or the code a node asked for.
+    """
+    stop = StopRequest()
+    rclpy.init(args=list(sys.argv if args is None else args),
+               signal_handler_options=SignalHandlerOptions.NO)
+    _install_signal_handlers(stop)
+    nodes: list[Node] = []
+    try:
+        for factory in factories:
+            node = factory()
+            if hasattr(node, "stop_request"):
+                node.stop_request = stop
+            nodes.append(node)
+        executor = executor_factory()
+        for node in nodes:
+            executor.add_node(node)
+        while not stop.requested and rclpy.ok():
+            executor.spin_once(timeout_sec=_WAIT_PERIOD_S)
+    except SoftinductError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        stop.request(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in reversed(nodes):
+            _close_node(node)
+        rclpy.try_shutdown()
+    return stop.exit_code
+
+
+def main_for(factory: NodeFactory) -> Callable[[], None]:
+    """Return a console-script ``main`` that runs one node in its own process."""
+
+    def main() -> None:
+        sys.exit(run_nodes([factory]))
+
+    return main

@@ -1,0 +1,36 @@
+"""colcon builds both packages on the venv underlay into the layout ``ros2 run`` resolves."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from ros_testing import REPO
+
+pytestmark = pytest.mark.slow
+
+
+def _console_scripts() -> set[str]:
+    dist = importlib.metadata.distribution("softinduct_ros")
+    return {ep.name for ep in dist.entry_points if ep.group == "console_scripts"}
+
+
+def test_colcon_build_installs_every_executable_and_the_ament_index(tmp_path: Path) -> None:
+    result = subprocess.run(["bash", str(REPO / "tools" / "colcon_build.sh"), str(tmp_path)],
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    install = tmp_path / "install"
+    for package in ("softinduct_msgs", "softinduct_ros"):
+        assert (install / package / "share" / "ament_index" / "resource_index" / "packages" / package).is_file()
+        assert (install / package / "share" / package / "package.xml").is_file()
+    scripts = _console_scripts()
+    assert "softinduct" in scripts
+    for name in scripts:
+        executable = install / "softinduct_ros" / "lib" / "softinduct_ros" / name
+        assert executable.is_file() and os.access(executable, os.X_OK), name
+    generated = install / "softinduct_msgs" / "lib"
+    assert any(generated.rglob("_inductance_array.py")), "generated Python message module missing"
