@@ -21,7 +21,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     SetParametersResult,
 )
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -173,8 +173,12 @@ class ParameterTable:
             raise ConfigurationError(
                 f"node {self._node.get_fully_qualified_name()}: parameter {spec.name} "
                 f"({spec.parameter_type.name.lower()}): {_first_line(err)}") from err
-        value = self._node.get_parameter(spec.name).value
-        return self._coerce(spec, [] if value is None else value)
+        try:
+            value = self._node.get_parameter(spec.name).value
+        except ParameterUninitializedException:
+            self._node.set_parameters([Parameter(spec.name, spec.parameter_type, [])])
+            value = []
+        return self._coerce(spec, value)
 
     @staticmethod
     def _coerce(spec: ParameterSpec, value: Value) -> Value:
