@@ -2,7 +2,7 @@
 
 from softinduct_ros.errors import SoftinductError
 
-__all__ = ["ModelError", "InfeasibleDesignError"]
+__all__ = ["InfeasibleDesignError", "ModelError"]
 
 
 class ModelError(SoftinductError, ValueError):
