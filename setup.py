@@ -7,7 +7,9 @@ from setuptools import find_packages, setup
 PACKAGE = "softinduct_ros"
 
 # Node executables (``ros2 run softinduct_ros <name>``) and the umbrella CLI.
-NODE_EXECUTABLES: dict[str, str] = {}
+NODE_EXECUTABLES: dict[str, str] = {
+    "ldc1614_reader": "softinduct_ros.nodes.ldc1614_reader:main",
+}
 
 setup(
     name=PACKAGE,

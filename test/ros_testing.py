@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["REPO", "PYTHON", "ros_environment", "ProcessGroup", "wait_for"]
+__all__ = ["PYTHON", "REPO", "ProcessGroup", "ros_environment", "wait_for"]
 
 REPO = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
@@ -85,3 +85,23 @@ def wait_for(condition: Callable[[], bool], timeout_s: float, interval_s: float 
             return True
         time.sleep(interval_s)
     return condition()
+
+
+def probe_messages(group: ProcessGroup, duration_s: float, *topics: str, timeout_s: float = 60.0) -> list[dict]:
+    """Run ``test/ros_scripts/topic_probe.py`` for ``duration_s`` and return its messages.
+
+    ``topics`` are ``/topic:pkg/msg/Type[:sensor|:reliable|:latched]`` specs.
+    """
+    import json
+
+    probe = group.start([PYTHON, str(REPO / "test" / "ros_scripts" / "topic_probe.py"), str(duration_s), *topics],
+                        f"probe-{time.monotonic_ns()}")
+    if not wait_for(lambda: probe.poll() is not None, timeout_s=timeout_s):
+        group.stop(probe)
+        raise AssertionError(f"topic probe did not finish within {timeout_s} s")
+    return [json.loads(line) for line in group.log(probe).splitlines() if line.startswith("{")]
+
+
+def executable(name: str) -> str:
+    """Path of an installed console script of the venv running the tests."""
+    return str(Path(sys.executable).parent / name)

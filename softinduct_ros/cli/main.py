@@ -20,7 +20,6 @@ import sys
 from collections.abc import Iterator, Sequence
 
 import softinduct_ros.cli as cli_package
-
 from softinduct_ros import __version__
 from softinduct_ros.errors import SoftinductError
 

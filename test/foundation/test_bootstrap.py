@@ -35,7 +35,7 @@ def _clone(tmp_path: Path) -> Path:
 
 
 def _run(clone: Path, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(["bash", str(clone / "tools" / "bootstrap.sh")], capture_output=True, text=True,
+    return subprocess.run(["bash", str(clone / "tools" / "bootstrap.sh")], check=False, capture_output=True, text=True,
                           env=env, timeout=300)
 
 

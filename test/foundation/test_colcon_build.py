@@ -8,7 +8,6 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
 from ros_testing import REPO
 
 pytestmark = pytest.mark.slow
@@ -21,7 +20,7 @@ def _console_scripts() -> set[str]:
 
 def test_colcon_build_installs_every_executable_and_the_ament_index(tmp_path: Path) -> None:
     result = subprocess.run(["bash", str(REPO / "tools" / "colcon_build.sh"), str(tmp_path)],
-                            capture_output=True, text=True, timeout=600)
+                            check=False, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     install = tmp_path / "install"
     for package in ("softinduct_msgs", "softinduct_ros"):

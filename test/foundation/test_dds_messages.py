@@ -6,7 +6,6 @@ import json
 import math
 
 import pytest
-
 from ros_testing import PYTHON, REPO, ProcessGroup, wait_for
 
 pytestmark = pytest.mark.ros
