@@ -5,7 +5,7 @@ and the matching builtin, so callers can catch either. The CLI turns any
 :class:`SoftinductError` into one ``ERROR: ...`` line and exit status 1.
 """
 
-__all__ = ["SoftinductError", "ConfigurationError", "InputFileError"]
+__all__ = ["ConfigurationError", "InputFileError", "SoftinductError"]
 
 
 class SoftinductError(Exception):

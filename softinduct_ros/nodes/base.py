@@ -8,7 +8,12 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 
-from softinduct_ros.nodes.diagnostics import DIAGNOSTICS_QOS, Level, make_array, make_status
+from softinduct_ros.nodes.diagnostics import (
+    DIAGNOSTICS_QOS,
+    Level,
+    make_array,
+    make_status,
+)
 from softinduct_ros.nodes.parameters import Consistency, ParameterSpec, ParameterTable
 from softinduct_ros.nodes.runtime import StopRequest
 

@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-__all__ = ["Level", "DIAGNOSTICS_QOS", "make_status", "make_array"]
+__all__ = ["DIAGNOSTICS_QOS", "Level", "make_array", "make_status"]
 
 DIAGNOSTICS_QOS = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE)
 

@@ -16,13 +16,13 @@ from collections.abc import Callable, Sequence
 from types import FrameType
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, Executor, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from softinduct_ros.errors import SoftinductError
 
-__all__ = ["NodeFactory", "StopRequest", "run_nodes", "main_for"]
+__all__ = ["NodeFactory", "StopRequest", "main_for", "run_nodes"]
 
 NodeFactory = Callable[[], Node]
 

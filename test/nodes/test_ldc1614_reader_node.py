@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from ros_testing import REPO, ProcessGroup, executable, probe_messages, wait_for
 
 pytestmark = pytest.mark.ros
