@@ -6,7 +6,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 import pytest
-from conftest import TOPICS, Written, write_sample_bag
+from bag_testkit import TOPICS, Written, write_sample_bag
 
 from softinduct_ros.bags.info import bag_info, format_bag_info, iso_time
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import (
+from bag_testkit import (
     TOPICS,
     Written,
     assert_same_message,

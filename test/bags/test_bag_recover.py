@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import (
+from bag_testkit import (
     Written,
     assert_same_message,
     make_message,

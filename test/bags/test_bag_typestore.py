@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import make_message, serialize
+from bag_testkit import make_message, serialize
 from mcap_ros2._dynamic import generate_dynamic
 
 from softinduct_ros.bags.errors import BagConfigError

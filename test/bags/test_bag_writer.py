@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import (
+from bag_testkit import (
     QOS_RELIABLE,
     TOPICS,
     Written,
