@@ -9,6 +9,8 @@ PACKAGE = "softinduct_ros"
 # Node executables (``ros2 run softinduct_ros <name>``) and the umbrella CLI.
 NODE_EXECUTABLES: dict[str, str] = {
     "ldc1614_reader": "softinduct_ros.nodes.ldc1614_reader:main",
+    "calibration": "softinduct_ros.nodes.calibration:main",
+    "joint_estimator": "softinduct_ros.nodes.joint_estimator:main",
 }
 
 setup(

@@ -1,0 +1,110 @@
+"""Node ``calibration``: ``/inductance`` -> ``/actuator_lengths`` with per-actuator validity.
+
+Each configured actuator maps the inductance of its channel to a length (Eq 4.2,
+:mod:`softinduct_ros.estimation.lengths`); the output keeps the scan's ``header.stamp``. A
+length is invalid (``valid = false``, ``length_m = NaN``) when its channel has LDC1614 error
+flags, is missing from the scan (mismatched channel names), is non-finite, or lies outside the
+calibrated range; the reasons are counted and reported on ``/diagnostics`` (WARN). Parameters
+come from the YAML that ``softinduct calibrate --preset muscle-length`` writes.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+from rclpy.qos import qos_profile_sensor_data
+
+from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray
+from softinduct_ros.errors import SoftinductError
+from softinduct_ros.estimation.lengths import LengthCalibration, LengthStatus, lengths_from_scan
+from softinduct_ros.nodes.base import SoftinductNode
+from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.runtime import main_for
+
+__all__ = ["PARAMETERS", "CalibrationNode", "main"]
+
+_EQ_4_2_SLOPE_M_PER_H = -14.68e6 * 1e-3
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("channel_names", str, ["muscle_1", "muscle_2"], "inductance channel of each actuator",
+                  array=True, read_only=True, min_length=1),
+    ParameterSpec("actuator_names", str, ["muscle_1", "muscle_2"], "actuator name of each channel",
+                  array=True, read_only=True, min_length=1),
+    ParameterSpec("slope_m_per_h", float, [_EQ_4_2_SLOPE_M_PER_H] * 2, "a of l = a L + b (Eq 4.2)",
+                  unit="m/H", array=True, min_length=1),
+    ParameterSpec("offset_m", float, [0.333628] * 2, "b of l = a L + b (Eq 4.2)", unit="m", array=True,
+                  min_length=1),
+    ParameterSpec("min_inductance_h", float, [2.96e-6] * 2, "lower end of the calibrated range", unit="H",
+                  array=True, min_length=1),
+    ParameterSpec("max_inductance_h", float, [6.88e-6] * 2, "upper end of the calibrated range", unit="H",
+                  array=True, min_length=1),
+    ParameterSpec("range_margin_fraction", float, 0.02, "tolerance outside the calibrated range, fraction "
+                  "of its span", min_value=0.0, max_value=1.0),
+    ParameterSpec("diagnostics_period_s", float, 1.0, "period of the /diagnostics report", unit="s",
+                  min_value=0.05, max_value=60.0, read_only=True),
+)
+
+
+def _calibration_reason(values: dict[str, Any]) -> str | None:
+    try:
+        LengthCalibration.from_parameters(values)
+    except SoftinductError as err:
+        return str(err)
+    return None
+
+
+class CalibrationNode(SoftinductNode):
+    """Publishes one ActuatorLengthArray per InductanceArray scan."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("calibration", PARAMETERS, consistency=[_calibration_reason], **node_kwargs)
+        self._calibration = LengthCalibration.from_parameters(self.params.values())
+        self._pub = self.create_publisher(ActuatorLengthArray, "actuator_lengths", qos_profile_sensor_data)
+        self.create_subscription(InductanceArray, "inductance", self._on_scan, qos_profile_sensor_data)
+        self._counts: Counter[tuple[str, LengthStatus]] = Counter()
+        self._scans = 0
+        self._last_channels: list[str] = []
+        self.create_timer(self.params["diagnostics_period_s"], self._report)
+        self.get_logger().info(f"calibrating {list(self._calibration.channel_names)} -> "
+                               f"{list(self._calibration.actuator_names)}")
+
+    def on_parameters_changed(self, names: set[str]) -> None:
+        """Apply new coefficients or ranges at once (validated by the parameter table)."""
+        self._calibration = LengthCalibration.from_parameters(self.params.values())
+
+    def _on_scan(self, msg: InductanceArray) -> None:
+        estimate = lengths_from_scan(self._calibration, list(msg.channel_names), msg.inductance_h, msg.error_flags)
+        out = ActuatorLengthArray()
+        out.header = msg.header
+        out.names = list(self._calibration.actuator_names)
+        out.length_m = estimate.length_m.tolist()
+        out.velocity_m_per_s = [float("nan")] * len(out.names)
+        out.valid = estimate.valid.tolist()
+        self._pub.publish(out)
+        self._scans += 1
+        self._last_channels = list(msg.channel_names)
+        for name, status in zip(self._calibration.actuator_names, estimate.status):
+            for flag in LengthStatus:
+                if flag and flag in status:
+                    self._counts[(name, flag)] += 1
+
+    def _report(self) -> None:
+        statuses = []
+        for name in self._calibration.actuator_names:
+            counts = {flag.name.lower(): self._counts[(name, flag)] for flag in LengthStatus if flag}
+            bad = sum(counts.values())
+            level = Level.WARN if bad else Level.OK
+            message = "ok" if not bad else "invalid lengths: " + ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+            if counts["missing_channel"]:
+                message += f" (scan channels: {self._last_channels})"
+            statuses.append(self.status(name, level, message, scans=self._scans, **counts))
+        self.publish_diagnostics(statuses)
+        self._counts.clear()
+        self._scans = 0
+
+
+main = main_for(CalibrationNode)
+
+if __name__ == "__main__":
+    main()
