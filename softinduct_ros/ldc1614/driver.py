@@ -320,7 +320,25 @@ class Ldc1614:
             BusError: If any transfer fails (no partial scan is returned).
         """
         stamp = self._clock()
+        return self._read_data(stamp, self._read(Register.STATUS))
+
+    def read_scan_if_ready(self) -> Scan | None:
+        """Read STATUS; if the last channel of the sequence has an unread conversion, read the scan.
+
+        For polling faster than the scan rate: a poll without a complete new scan costs one
+        transfer, a complete one 2 N + 1. Conversions run in channel order, so an unread result
+        on the last active channel means every channel was converted since the previous scan.
+
+        Raises:
+            BusError: If any transfer fails.
+        """
+        stamp = self._clock()
         status = self._read(Register.STATUS)
+        if not status & self._unread_masks[-1]:
+            return None
+        return self._read_data(stamp, status)
+
+    def _read_data(self, stamp: float, status: int) -> Scan:
         words = [(self._read(msb), self._read(lsb)) for msb, lsb in self._data_registers]
         scan = self._decode(stamp, status, words)
         self._sequence += 1

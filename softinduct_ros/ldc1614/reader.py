@@ -1,9 +1,10 @@
 """Fault-tolerant polling of an LDC1614: retries with backoff, re-initialisation, reset detection.
 
-The ``ldc1614_reader`` node calls :meth:`ResilientReader.poll` from its timer. A bus fault never
+The ``ldc1614_reader`` node calls :meth:`ResilientReader.poll` faster than the scan rate (one
+STATUS read when no new scan is complete, :meth:`Ldc1614.read_scan_if_ready`). A bus fault never
 escapes: it is counted, the reader backs off exponentially (``retry_initial_s`` doubling up to
 ``retry_max_s``) and re-configures the chip before reading again. A chip that stops delivering
-fresh conversions for ``stale_scans`` polls, or whose CONFIG/MUX_CONFIG no longer hold our
+fresh conversions for ``stale_polls_limit`` polls, or whose CONFIG/MUX_CONFIG no longer hold our
 settings (checked every ``state_check_period_s``), is re-initialised: this is how a reset or
 brown-out mid-run is noticed.
 """
@@ -55,14 +56,14 @@ class ResilientReader:
         chip: the driver.
         retry_initial_s: first backoff after a fault, s.
         retry_max_s: longest backoff, s.
-        stale_scans: polls without a fresh conversion before the chip state is checked.
+        stale_polls_limit: polls in a row without a new scan before the chip state is checked.
         state_check_period_s: period of the CONFIG/MUX_CONFIG check while running, s.
     """
 
     chip: Ldc1614
     retry_initial_s: float = 0.01
     retry_max_s: float = 1.0
-    stale_scans: int = 5
+    stale_polls_limit: int = 20
     state_check_period_s: float = 1.0
     counters: ReaderCounters = field(default_factory=ReaderCounters)
     health: ReaderHealth = ReaderHealth.STARTING
@@ -117,11 +118,11 @@ class ResilientReader:
             self._configure(now_s)
 
     def _read(self, now_s: float) -> PollResult:
-        scan = self.chip.read_scan()
-        if not scan.fresh.any():
+        scan = self.chip.read_scan_if_ready()
+        if scan is None:
             self.counters.stale_polls += 1
             self._stale_in_row += 1
-            if self._stale_in_row >= self.stale_scans:
+            if self._stale_in_row >= self.stale_polls_limit:
                 self._stale_in_row = 0
                 self._next_state_check_s = now_s  # look at the chip on the next poll
             return PollResult(None, "no new conversion")

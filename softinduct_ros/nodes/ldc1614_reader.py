@@ -56,10 +56,11 @@ _DEGLITCH = {"auto": None, "1MHz": Deglitch.MHZ_1_0, "3.3MHz": Deglitch.MHZ_3_3,
              "10MHz": Deglitch.MHZ_10, "33MHz": Deglitch.MHZ_33}
 _FLAG_NAMES = {ChannelError.UNDER_RANGE: "under-range", ChannelError.OVER_RANGE: "over-range (open coil?)",
                ChannelError.WATCHDOG: "watchdog timeout", ChannelError.AMPLITUDE: "amplitude error"}
-# The chip converts this much faster than the node polls, so that a poll delayed by executor
-# jitter still finds a fresh conversion (a timer-polled chip at exactly the poll rate loses ~10 %
-# of the polls to phase drift, measured here); the published rate is sample_rate_hz.
-CHIP_RATE_MARGIN = 1.1
+# The acquisition thread polls STATUS this many times per scan period and reads a scan only
+# when a complete new one is there (one transfer otherwise). Polling at exactly the scan rate
+# lost 10-20 % of the scans to phase drift and scheduling jitter on a loaded 2-core machine
+# (measured here); two polls per period leave a whole period of slack.
+POLLS_PER_SCAN = 2.0
 # Chip settings that may be given explicitly; 0 (or -1 for idrive) means "derive".
 _OVERRIDES = ("rcount", "settlecount", "fin_divider", "fref_divider")
 
@@ -144,7 +145,7 @@ def chip_config(values: Mapping[str, Any]) -> Ldc1614Config:
     if values["idrive"] >= 0:
         overrides["idrive"] = values["idrive"]
     clock = ReferenceClock.INTERNAL if values["reference_clock"] == "internal" else ReferenceClock.EXTERNAL
-    return derive_config(sensors, values["sample_rate_hz"] * CHIP_RATE_MARGIN, reference_clock=clock,
+    return derive_config(sensors, values["sample_rate_hz"], reference_clock=clock,
                          reference_clock_hz=values["reference_clock_hz"], channel_overrides=overrides,
                          deglitch=_DEGLITCH[values["deglitch"]], address=values["i2c_address"])
 
@@ -213,8 +214,8 @@ class Ldc1614ReaderNode(SoftinductNode):
                 self._emulator.set_inductance(self._names.index(name), value)
 
     def _acquire(self) -> None:
-        """Poll once per period until closed; a late poll runs at once (the chip keeps only the latest)."""
-        period_s = 1.0 / self.params["sample_rate_hz"]
+        """Poll POLLS_PER_SCAN times per scan period until closed; a late poll runs at once."""
+        period_s = 1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz)
         deadline = time.monotonic()
         while self._running.is_set():
             deadline = max(deadline + period_s, time.monotonic() - period_s)
