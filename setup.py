@@ -11,6 +11,8 @@ NODE_EXECUTABLES: dict[str, str] = {
     "ldc1614_reader": "softinduct_ros.nodes.ldc1614_reader:main",
     "calibration": "softinduct_ros.nodes.calibration:main",
     "joint_estimator": "softinduct_ros.nodes.joint_estimator:main",
+    "recorder": "softinduct_ros.nodes.recorder:main",
+    "player": "softinduct_ros.nodes.player:main",
 }
 
 setup(

@@ -17,6 +17,8 @@ from typing import Any
 
 from softinduct_ros.bags.info import bag_info, format_bag_info
 from softinduct_ros.bags.recover import RecoveryReport, recover_bag
+from softinduct_ros.cli.bag_play import add_play
+from softinduct_ros.cli.bag_plot import add_plot
 
 __all__ = ["SUBCOMMANDS", "add_info", "add_recover", "register"]
 
@@ -89,7 +91,8 @@ def add_recover(bag_subparsers: argparse._SubParsersAction) -> None:
 
 
 #: Functions adding the ``bag`` sub-commands, in help order.
-SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (add_info, add_recover)
+SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
+    add_info, add_recover, add_play, add_plot)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

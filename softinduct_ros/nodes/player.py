@@ -11,6 +11,7 @@ exit status 0.
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 from collections import deque
@@ -35,6 +36,7 @@ __all__ = ["PlaybackClock", "PlayerNode", "main", "parse_remaps", "playback_qos"
 
 _NS_PER_S = 1_000_000_000
 _LATENESS_WINDOW = 100_000  # messages kept for the lateness percentiles
+_MIN_PLAYBACK_DEPTH = 100
 _CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 SPECS = (
@@ -77,14 +79,18 @@ def parse_remaps(remaps: Sequence[str]) -> dict[str, str]:
 
 
 def playback_qos(offered_qos_profiles: str) -> QoSProfile:
-    """The publisher QoS for a recorded topic: reliable / transient-local only if all were."""
+    """The publisher QoS for a recorded topic: reliable / transient-local only if all were.
+
+    Discovery does not carry the history depth (recorded as 0), so the depth is at least
+    ``_MIN_PLAYBACK_DEPTH``.
+    """
     offered = qos_from_yaml(offered_qos_profiles)
     if not offered:
-        return QoSProfile(depth=10)
+        return QoSProfile(depth=_MIN_PLAYBACK_DEPTH)
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
     latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
     return QoSProfile(
-        depth=max(p.depth for p in offered),
+        depth=max(_MIN_PLAYBACK_DEPTH, *(p.depth for p in offered)),
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
@@ -188,21 +194,27 @@ class PlayerNode(SoftinductNode):
     def _run(self) -> None:
         if self._stop.wait(self.params["delay_s"]):
             return
-        self.clock.set(self.start_ns, paused=self.params["start_paused"])
+        paused: bool | None = self.params["start_paused"]
         while not self._stop.is_set():
-            for message in self._selection():
+            messages = self._selection()
+            self.clock.set(self.start_ns, paused=paused)
+            paused = None  # a new loop keeps the current pause state
+            for message in messages:
                 if not self._play(message):
                     return
             if not self.params["loop"]:
                 break
             self.loops += 1
-            self.clock.set(self.start_ns)
         self._finished = True
         self.get_logger().info(f"done: {self.published} messages published")
         self.request_stop(0)
 
     def _selection(self) -> Iterator[BagMessage]:
-        return self.reader.messages(self.topics, start_ns=self.start_ns, end_ns=self.end_ns)
+        """The selected messages with the first one already read, so the playback clock starts
+        after the first chunk was decompressed (else the first messages come out in a burst)."""
+        messages = self.reader.messages(self.topics, start_ns=self.start_ns, end_ns=self.end_ns)
+        first = next(messages, None)
+        return messages if first is None else itertools.chain([first], messages)
 
     def _play(self, message: BagMessage) -> bool:
         """Wait until ``message`` is due (or stepped), publish it; False when stopping."""
@@ -267,13 +279,15 @@ class PlayerNode(SoftinductNode):
             "playback", Level.OK, state, progress=done, published=self.published, loops=self.loops,
             lateness_p50_s=p50, lateness_p99_s=p99, lateness_max_s=worst)])
         self.get_logger().info(
-            f"{state} {100 * done:.0f} %: {self.published} messages, lateness p99 {1e3 * p99:.2f} ms")
+            f"{state} {100 * done:.0f} %: {self.published} messages, lateness p50 {1e3 * p50:.2f} "
+            f"p99 {1e3 * p99:.2f} max {1e3 * worst:.2f} ms")
 
     def close(self) -> None:
-        """Stop the player thread and close the bag."""
+        """Stop the player thread, report the final progress and close the bag."""
         self._stop.set()
         self._wake.set()
         self._thread.join(timeout=5.0)
+        self._report()
         self.reader.close()
 
 

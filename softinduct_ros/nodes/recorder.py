@@ -73,7 +73,7 @@ SPECS = (
     ParameterSpec("flush_interval_s", float, 1.0, "longest time data stays in memory (also a timer)",
                   unit="s", read_only=True, min_value=0.01, max_value=3600.0),
     ParameterSpec("compression", bool, True, "zstd-compress MCAP chunks", read_only=True),
-    ParameterSpec("queue_depth", int, 1000, "subscription history depth (keep-last)",
+    ParameterSpec("queue_depth", int, 10000, "subscription history depth (keep-last)",
                   read_only=True, min_value=1, max_value=100000),
     ParameterSpec("discovery_period_s", float, 0.5, "period of the new-topic discovery", unit="s",
                   read_only=True, min_value=0.05, max_value=60.0),
