@@ -6,7 +6,6 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-
 from ros_testing import ProcessGroup, ros_environment
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import signal
 
 import pytest
-
 from ros_testing import PYTHON, REPO, ProcessGroup, wait_for
 
 pytestmark = pytest.mark.ros
