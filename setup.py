@@ -13,6 +13,9 @@ NODE_EXECUTABLES: dict[str, str] = {
     "joint_estimator": "softinduct_ros.nodes.joint_estimator:main",
     "recorder": "softinduct_ros.nodes.recorder:main",
     "player": "softinduct_ros.nodes.player:main",
+    "pneumatics": "softinduct_ros.nodes.pneumatics:main",
+    "controller": "softinduct_ros.nodes.controller:main",
+    "reference": "softinduct_ros.nodes.reference:main",
 }
 
 setup(
