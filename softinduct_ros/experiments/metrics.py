@@ -10,6 +10,7 @@ the orientation error angle to first order.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -80,7 +81,7 @@ def reference_steps(time_s: ArrayLike, reference: ArrayLike, min_step_s: float =
     changes = np.flatnonzero(np.any(np.diff(values, axis=0) != 0.0, axis=1)) + 1
     bounds = np.concatenate(([0], changes, [len(t)]))
     windows = []
-    for first, stop in zip(bounds[:-1], bounds[1:], strict=True):
+    for first, stop in itertools.pairwise(bounds):
         start_s = t[first]
         end_s = t[stop] if stop < len(t) else t[-1]
         if end_s - start_s >= min_step_s:

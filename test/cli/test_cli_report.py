@@ -18,7 +18,7 @@ LEVELS_RAD = (0.2, -0.3, 0.1)
 
 
 def _joint_state(store, t_s: float, names: list[str], positions: list[float]):
-    time = store.types["builtin_interfaces/msg/Time"](sec=int(t_s), nanosec=int(round((t_s % 1) * 1e9)))
+    time = store.types["builtin_interfaces/msg/Time"](sec=int(t_s), nanosec=round((t_s % 1) * 1e9))
     header = store.types["std_msgs/msg/Header"](stamp=time, frame_id="")
     return store.types["sensor_msgs/msg/JointState"](
         header=header, name=names, position=np.array(positions, float), velocity=np.array([], float),
@@ -32,7 +32,7 @@ def _write_experiment(bag: Path, steady_error_rad: float) -> None:
         writer.add_topic("/sim/ground_truth", "sensor_msgs/msg/JointState")
         for k, t in enumerate(np.arange(0.0, STEP_S * len(LEVELS_RAD), 0.01)):
             level = LEVELS_RAD[min(int(t // STEP_S), len(LEVELS_RAD) - 1)]
-            stamp_ns = int(round((100.0 + t) * 1e9))
+            stamp_ns = round((100.0 + t) * 1e9)
             in_steady = (t % STEP_S) >= STEP_S / 2
             truth = level + (steady_error_rad if in_steady else 0.05)
             for topic, names, value in (("/joint_reference", ["alpha"], level),
