@@ -16,6 +16,7 @@ NODE_EXECUTABLES: dict[str, str] = {
     "pneumatics": "softinduct_ros.nodes.pneumatics:main",
     "controller": "softinduct_ros.nodes.controller:main",
     "reference": "softinduct_ros.nodes.reference:main",
+    "plant_sim": "softinduct_ros.nodes.plant_sim:main",
 }
 
 setup(

@@ -1,0 +1,193 @@
+"""Simulated continuum manipulator of seed Ch V §5.3: two Smart Braid muscles on a flexible spine.
+
+Kinematics (Eq 5.10): the spine (two 0.83 mm Delrin strips, §5.3.4) keeps its length ``s``; the
+muscles ride at the moment arm ``r_c`` (half the muscle diameter at length ``s`` plus half the
+spine) on either side, so under constant curvature with tip angle ``alpha``::
+
+    l1 = s - r_c alpha        l2 = s + r_c alpha
+
+Statics and dynamics: the muscle tensions bend the spine (virtual work of the lengths above),
+resisted by the spine's bending stiffness ``EI / s``, viscous damping and friction::
+
+    J alpha'' = r_c (F1(P1, l1) - F2(P2, l2)) - (EI / s) alpha - c alpha' - M_f
+
+``F_i`` is the muscle tension of :mod:`softinduct_ros.sim.muscle` (Table 5.2 fits; their
+asymmetry gives the seed's nonzero ``b_cp``), ``M_f`` a play-type friction moment
+(:mod:`friction`) whose sliding limit grows with the muscle tensions (braid-on-bladder and
+spine-tie friction, ``mu_f r_c (F1 + F2) + M_0``). The friction produces the pressure-angle
+hysteresis of Fig 5.15. ``mu_f = 0.2`` and ``M_0 = 0.06 N m`` were chosen so that a linear fit of
+angle on the measured pressure difference over the §5.3.2 calibration ramps (+/-0.1 MPa, five
+times in ten minutes) has R^2 ~ 0.82 with a slope ~ 580 deg/MPa (seed, Table 5.4: 0.826 and
+597 deg/MPa); ``benchmarks/bench_sim.py`` reports the values of the current build.
+
+Ground truth: a camera at 120 fps with pixel-level angle noise (§5.3.4). Pressures are limited to
+0.20 MPa (§5.3.4).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from softinduct_ros.sim.bed import PneumaticBed
+from softinduct_ros.sim.checks import require_in_range, require_positive
+from softinduct_ros.sim.friction import play_friction
+from softinduct_ros.sim.instruments import InstrumentConfig, SampledInstrument
+from softinduct_ros.sim.muscle import SEED_MUSCLE_1, SEED_MUSCLE_2, MuscleConfig, MuscleTables
+from softinduct_ros.sim.plant import Observation, SimStatus
+from softinduct_ros.sim.pneumatics import PneumaticConfig
+
+__all__ = [
+    "SEED_CAMERA",
+    "SEED_CONTINUUM_MAX_PRESSURE_PA",
+    "SEED_CONTINUUM_PNEUMATICS",
+    "ContinuumConfig",
+    "ContinuumManipulator",
+]
+
+#: System pressure limit of the continuum manipulator (§5.3.4).
+SEED_CONTINUUM_MAX_PRESSURE_PA: float = 0.20e6
+#: 120 fps camera tracking two tip points (§5.3.4); 0.3 deg noise assumed.
+SEED_CAMERA = InstrumentConfig(rate_hz=120.0, noise_rms=math.radians(0.3))
+SEED_CONTINUUM_PNEUMATICS = PneumaticConfig(
+    max_pressure_pa=SEED_CONTINUUM_MAX_PRESSURE_PA, relief_pressure_pa=SEED_CONTINUUM_MAX_PRESSURE_PA + 10e3
+)
+
+
+@dataclass(frozen=True)
+class ContinuumConfig:
+    """The continuum test bed.
+
+    Attributes:
+        muscles: muscle 1 (bends towards positive alpha when it contracts) and muscle 2.
+        spine_length_m: ``s``; the muscles' rest length by default (straight at their onset).
+        spine_modulus_pa: Delrin Young's modulus.
+        spine_width_m: width of the strips (not in the seed; 25 mm assumed).
+        spine_thickness_m: thickness of one strip (0.83 mm, §5.3.4).
+        spine_strips: number of strips (2).
+        tip_inertia_kg_m2: ``J`` of muscles, spine and tip about the base.
+        damping_n_m_s: ``c``.
+        friction_coefficient: ``mu_f``.
+        friction_floor_n_m: ``M_0``.
+        friction_stiffness_n_m_per_rad: pre-sliding stiffness of the friction element.
+        angle_limit_rad: bending stops.
+        camera: camera sampling (120 fps) and angle noise.
+        pneumatics: regulators (0.20 MPa limit).
+        integration_step_s: longest internal step.
+    """
+
+    muscles: tuple[MuscleConfig, MuscleConfig] = (SEED_MUSCLE_1, SEED_MUSCLE_2)
+    spine_length_m: float = SEED_MUSCLE_1.rest_length_m
+    spine_modulus_pa: float = 2.8e9
+    spine_width_m: float = 0.025
+    spine_thickness_m: float = 0.83e-3
+    spine_strips: int = 2
+    tip_inertia_kg_m2: float = 3e-3
+    damping_n_m_s: float = 0.03
+    friction_coefficient: float = 0.2
+    friction_floor_n_m: float = 0.06
+    friction_stiffness_n_m_per_rad: float = 20.0
+    angle_limit_rad: float = math.radians(120.0)
+    camera: InstrumentConfig = SEED_CAMERA
+    pneumatics: PneumaticConfig = SEED_CONTINUUM_PNEUMATICS
+    integration_step_s: float = 1e-3
+
+    def __post_init__(self) -> None:
+        owner = "ContinuumConfig"
+        require_positive(owner, spine_length_m=self.spine_length_m, spine_modulus_pa=self.spine_modulus_pa,
+                         spine_width_m=self.spine_width_m, spine_thickness_m=self.spine_thickness_m,
+                         tip_inertia_kg_m2=self.tip_inertia_kg_m2,
+                         friction_stiffness_n_m_per_rad=self.friction_stiffness_n_m_per_rad)
+        require_in_range(owner, "spine_strips", self.spine_strips, 1, 10)
+        require_in_range(owner, "damping_n_m_s", self.damping_n_m_s, 0.0, 10.0)
+        require_in_range(owner, "friction_coefficient", self.friction_coefficient, 0.0, 1.0)
+        require_in_range(owner, "friction_floor_n_m", self.friction_floor_n_m, 0.0, 1.0)
+        require_in_range(owner, "angle_limit_rad", self.angle_limit_rad, 0.1, math.pi)
+        require_in_range(owner, "integration_step_s", self.integration_step_s, 1e-5, 2e-3)
+        for muscle in self.muscles:
+            low, high = muscle.min_length_fraction, muscle.max_length_fraction
+            require_in_range(owner, "spine_length_m", self.spine_length_m, low * muscle.rest_length_m,
+                             high * muscle.rest_length_m)
+
+    @property
+    def spine_stiffness_n_m_per_rad(self) -> float:
+        """Bending stiffness of the spine for the tip angle, ``E I / s`` (N m/rad)."""
+        inertia = self.spine_strips * self.spine_width_m * self.spine_thickness_m**3 / 12.0
+        return self.spine_modulus_pa * inertia / self.spine_length_m
+
+
+class ContinuumManipulator(PneumaticBed):
+    """The continuum test bed; ``step(valve_command_pa (2,), dt_s) -> Observation``.
+
+    Truth names: ``alpha`` (rad, true tip angle) and ``alpha_camera`` (rad, 120 fps, noisy).
+
+    Args:
+        config: the bed.
+        seed: noise seed.
+        tables: prebuilt muscle tables (default: built from ``config``).
+    """
+
+    def __init__(self, config: ContinuumConfig = ContinuumConfig(), seed: int | None = 0,
+                 tables: MuscleTables | None = None) -> None:
+        super().__init__(config.pneumatics, ("muscle_1", "muscle_2"), config.integration_step_s, seed)
+        self.config = config
+        self.tables = tables or MuscleTables(config.muscles)
+        self.truth_names = ("alpha", "alpha_camera")
+        straight = self.tables.table(np.full(2, config.spine_length_m))
+        diameter = np.sqrt(4.0 * straight[1] / (math.pi * config.spine_length_m))
+        #: Moment arm ``r_c`` of each muscle (m): its radius at length s plus half the spine.
+        self.moment_arm_m = float(np.mean(diameter)) / 2.0 + config.spine_thickness_m
+        self._camera = SampledInstrument(config.camera, 1)
+        self.reset()
+
+    @property
+    def inductance_range_h(self) -> tuple[float, float]:
+        """(min, max) tabulated coil inductance (H)."""
+        return self.tables.inductance_range_h()
+
+    def reset(self) -> None:
+        """Vented muscles, straight spine, time 0."""
+        self.alpha_rad, self.omega_rad_s, self.friction_n_m = 0.0, 0.0, 0.0
+        self._reset_pneumatics()
+        self._camera.reset()
+
+    def set_load(self) -> None:
+        """The continuum bed has no selectable load."""
+
+    def muscle_lengths_m(self, alpha_rad: float) -> np.ndarray:
+        """Muscle lengths at tip angle ``alpha`` (Eq 5.10), m."""
+        bend = self.moment_arm_m * alpha_rad
+        return np.array([self.config.spine_length_m - bend, self.config.spine_length_m + bend])
+
+    def _substep(self, setpoint_pa: np.ndarray, h_s: float) -> None:
+        cfg = self.config
+        lengths = self.muscle_lengths_m(self.alpha_rad)
+        force_per_pa, volume, volume_slope, _ = self.tables.table(lengths)
+        length_rate = self.moment_arm_m * self.omega_rad_s * np.array([-1.0, 1.0])
+        pressure = self.pneumatics.step(setpoint_pa, volume, volume_slope * length_rate, h_s)
+        tension = self.tables.tension_n(force_per_pa, pressure, lengths)
+        moment = self.moment_arm_m * (tension[0] - tension[1]) - cfg.spine_stiffness_n_m_per_rad * self.alpha_rad
+        moment -= cfg.damping_n_m_s * self.omega_rad_s + self.friction_n_m + self._stop_moment()
+        self.omega_rad_s += moment / cfg.tip_inertia_kg_m2 * h_s
+        step_rad = self.omega_rad_s * h_s
+        limit = cfg.friction_coefficient * self.moment_arm_m * (tension[0] + tension[1]) + cfg.friction_floor_n_m
+        self.friction_n_m = float(play_friction(self.friction_n_m, step_rad, cfg.friction_stiffness_n_m_per_rad, limit))
+        self.alpha_rad += step_rad
+
+    def _stop_moment(self) -> float:
+        excess = abs(self.alpha_rad) - self.config.angle_limit_rad
+        if excess <= 0.0:
+            return 0.0
+        self._flags |= SimStatus.JOINT_LIMIT
+        return math.copysign(50.0 * excess, self.alpha_rad)
+
+    def _observation(self, status: SimStatus) -> Observation:
+        lengths = self.muscle_lengths_m(self.alpha_rad)
+        camera = self._camera.update(self._time_s, lambda: np.array([self.alpha_rad]), self.rng)
+        return self._observation_of(
+            status, self.tables.table(lengths)[3], lengths,
+            np.array([self.alpha_rad, camera[0]]),
+            np.array([self.omega_rad_s, math.nan]),
+        )
