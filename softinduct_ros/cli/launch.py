@@ -34,7 +34,7 @@ from softinduct_ros.launching.supervisor import (
     Supervisor,
 )
 
-__all__ = ["register"]
+__all__ = ["launch", "register", "run_description"]
 
 _ARGUMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_\-]*):=(.*)\Z", re.DOTALL)
 
@@ -172,9 +172,21 @@ def _handle(args: argparse.Namespace) -> int:
     if args.print_only:
         _print_description(description)
         return 0
+    return run_description(description, timeouts)
+
+
+def run_description(description: LaunchDescription, timeouts: ShutdownTimeouts | None = None) -> int:
+    """Run every node of ``description`` until the launch ends; return the exit status."""
+    timeouts = timeouts or ShutdownTimeouts()
     if not description.nodes:
-        print(f"{path} starts no nodes.")
+        print(f"{description.file} starts no nodes.")
         return 0
     with tempfile.TemporaryDirectory(prefix="softinduct_launch_") as directory:
         result = Supervisor(_process_specs(description, Path(directory)), timeouts).run()
     return result.exit_code
+
+
+def launch(path: Path, arguments: dict[str, str]) -> int:
+    """Load ``path`` with ``arguments`` (checked before anything starts) and run it."""
+    index = PackageIndex.from_environment()
+    return run_description(load_launch_file(path, arguments, index))

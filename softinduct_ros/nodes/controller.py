@@ -39,6 +39,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
 from softinduct_msgs.msg import ActuatorLengthArray, JointEstimate, PressureArray
@@ -268,14 +269,16 @@ class ControllerNode(SoftinductNode):
     def _subscribe(self, values: Mapping[str, Any]) -> None:
         self.create_subscription(JointState, "/joint_reference", self._on_reference, 10)
         if values["feedback"] == "ground_truth":
-            self.create_subscription(JointState, "/sim/ground_truth", self._on_joint_state, 10)
+            self.create_subscription(JointState, "/sim/ground_truth", self._on_joint_state, qos_profile_sensor_data)
         elif values["estimate_message"] == "joint_state":
             self.create_subscription(JointState, "/joint_states", self._on_joint_state, 10)
         else:
             self.create_subscription(JointEstimate, "/joint_estimate", self._on_estimate, 10)
         if self._mode in _REVOLUTE:
-            self.create_subscription(ActuatorLengthArray, values["lengths_topic"], self._on_lengths, 10)
-            self.create_subscription(PressureArray, "/pressures", self._on_pressures, 10)
+            # Sensor streams are published best-effort; a best-effort subscription matches any publisher.
+            self.create_subscription(ActuatorLengthArray, values["lengths_topic"], self._on_lengths,
+                                     qos_profile_sensor_data)
+            self.create_subscription(PressureArray, "/pressures", self._on_pressures, qos_profile_sensor_data)
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Rebuild the controller from the accepted values (validated by ``_check``)."""

@@ -1,0 +1,34 @@
+# Revolute joint in simulation (launch/revolute_sim.launch.yaml): the settings that differ from
+# each node's own config file (config/<node>.yaml, which lists every parameter with its unit).
+# `softinduct experiment revolute` writes a copy of this file with the calibration it fitted
+# from a simulated sweep merged in (calibration, joint_estimator and controller sections).
+plant_sim:
+  ros__parameters:
+    model: revolute
+    publish_rate_hz: 500.0          # coil inductances, pressures, ground truth [Hz]
+ldc1614_reader:
+  ros__parameters:
+    backend: sim                    # fed by plant_sim's /sim/coil_inductance
+    sample_rate_hz: 500.0           # per-process deployment on 2 cores; the seed sensed at 1 kHz [Hz]
+    inductance_min_h: [3.0e-6, 3.0e-6]   # simulated braids: 3.5-6.9 uH over the stroke [H]
+    inductance_max_h: [8.0e-6, 8.0e-6]
+joint_estimator:
+  ros__parameters:
+    mode: revolute
+    joint_names: [alpha]
+    sample_rate_hz: 500.0
+controller:
+  ros__parameters:
+    mode: revolute_pid              # the seed's scheme (Eqs 5.6-5.8); revolute_joint: joint-level
+    feedback: estimate              # estimate (Smart Braids) | ground_truth (encoder)
+    joint_names: [alpha]
+    rate_hz: 250.0                  # the seed's 250 Hz pressure loop [Hz]
+pneumatics:
+  ros__parameters:
+    backend: sim
+    max_pressure_pa: [310000.0, 310000.0]   # seed §5.2.3: system pressure limited to 0.31 MPa [Pa]
+reference:
+  ros__parameters:
+    sequence: revolute_protocol     # 21 pseudo-random steps in +-30 deg, 10 s each
+    joint_names: [alpha]
+    start_delay_s: 3.0              # let the loop settle before the first step [s]
