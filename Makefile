@@ -19,7 +19,7 @@ run: setup
 	@exit 1
 
 lint: setup
-	$(VENV)/bin/ruff check softinduct_ros test benchmarks
+	$(VENV)/bin/ruff check softinduct_ros test
 
 clean:
 	rm -rf $(VENV) .build build install log

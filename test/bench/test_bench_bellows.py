@@ -1,19 +1,13 @@
-"""Runs ``benchmarks/bench_bellows.py`` on a tiny configuration (no timing assertion)."""
+"""Runs ``softinduct_ros.bench.bellows`` on a tiny configuration (no timing assertion)."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_bellows.py"
+from softinduct_ros.bench import bellows as module
 
 
 def test_bellows_benchmark_runs_and_reports_its_figures(capsys: pytest.CaptureFixture[str]) -> None:
-    spec = importlib.util.spec_from_file_location("bench_bellows", _PATH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
     results = module.main(["--pairs", "1", "--poses", "4", "--grid", "6"])
     assert results["reference_vs_fast"]["max_relative_error_fast_vs_reference"] < 1e-6
     assert results["fast_and_table"]["table_max_relative_error"] < 1e-2
