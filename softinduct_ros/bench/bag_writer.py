@@ -5,7 +5,7 @@ Four topics round robin (std_msgs/Header, std_msgs/Bool, a 4-channel InductanceA
 (index, summary, metadata.yaml), with and without zstd chunk compression. BagWriter also fsyncs
 once per flush interval (1 s); rosbags' writer never fsyncs.
 
-Run: ``python benchmarks/bench_bag_writer.py [n_messages]``.
+Run: ``.venv/bin/python -m softinduct_ros.bench.bag_writer [n_messages]``.
 """
 
 from __future__ import annotations

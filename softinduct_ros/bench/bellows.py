@@ -12,7 +12,7 @@ per half:
 - table path (:class:`JointInductanceTable`, bicubic splines): build time, time per pose for all
   four channels, and its largest and RMS relative error against the fast path.
 
-Run: ``.venv/bin/python benchmarks/bench_bellows.py [--pairs 8 --poses 200 --grid 41]``.
+Run: ``.venv/bin/python -m softinduct_ros.bench.bellows [--pairs 8 --poses 200 --grid 41]``.
 """
 
 from __future__ import annotations

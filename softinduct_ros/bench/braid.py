@@ -9,7 +9,7 @@ a = 0.42 mm, 1.346 mm fiber diameter) over the seed's stroke (290 -> 232.5 mm):
   2.96 -> 6.88 uH, -6.81e-8 H/mm, R^2 = 0.9996) and the long-solenoid estimate (Eq 4.1), with
   the model / seed ratio.
 
-Run: ``.venv/bin/python benchmarks/bench_braid.py [--lengths 100 --reference-spt 64]``.
+Run: ``.venv/bin/python -m softinduct_ros.bench.braid [--lengths 100 --reference-spt 64]``.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ runs on a simulated clock advanced by exactly the datasheet scan period before e
 - estimated I2C time per scan at 400 kHz SCL (47 bit times per register read: START, address+W,
   register, repeated START, address+R, 2 data bytes, STOP, with ACKs).
 
-Run: ``.venv/bin/python benchmarks/bench_ldc1614.py``.
+Run: ``.venv/bin/python -m softinduct_ros.bench.ldc1614``.
 """
 
 from __future__ import annotations

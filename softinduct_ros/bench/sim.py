@@ -1,6 +1,6 @@
 """Simulator figures: real-time factor per bed, continuum hysteresis, braid linearity.
 
-Run ``python benchmarks/bench_sim.py`` (full: ~2 min) or ``--quick``. Prints a table and returns
+Run ``.venv/bin/python -m softinduct_ros.bench.sim`` (full: ~2 min) or ``--quick``. Prints a table and returns
 the figures as a dict. Targets (the issue): RTF >= 20 (revolute, continuum), >= 5 (bellows).
 Seed figures: continuum linear fit R^2 = 0.826 and 597 deg/MPa (Table 5.4); braid sensitivity
 7.4e-8 H/mm (Ch V, §5.4) and 6.81e-8 H/mm (Ch IV, Eq 4.2).

@@ -1,22 +1,52 @@
-"""``softinduct simulate``: run a simulated test bed in-process with a scripted protocol.
+"""``softinduct simulate``: run a simulated test bed in-process, scripted or closed-loop.
 
-Example::
+Scripted (open-loop) protocols::
 
     softinduct simulate continuum --protocol calibration --duration 60 --seed 3 --record bags/cal --json
+
+Closed loop (any closed-loop option selects it): the seed's step protocol through the same cores
+as the ROS graph (:mod:`softinduct_ros.experiments.closed_loop`), calibrated from a params file
+(default ``config/experiments/<bed>.yaml``, written by ``--calibrate-to``)::
+
+    softinduct simulate revolute --controller revolute_pid --feedback estimate --load-torque 0.65 --json
+    softinduct simulate bellows --mass 9 --record bags/bellows9 && softinduct report bags/bellows9
+    softinduct simulate continuum --calibrate-to config/experiments/continuum.yaml
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from softinduct_ros.cli.output import emit
+from softinduct_ros.cli.report import summary as report_summary
+from softinduct_ros.estimation.fits import read_ros_parameters
+from softinduct_ros.experiments.beds import SEED_CONTROLLER, FeedbackKind, LoopMode, loop_parameters
+from softinduct_ros.experiments.calibrate_bed import (
+    SweepData,
+    calibrate,
+    calibration_parameters,
+    collect_sweep,
+    read_parameters,
+    verify,
+    write_parameters,
+)
+from softinduct_ros.experiments.closed_loop import ExperimentConfig, run_experiment
+from softinduct_ros.experiments.errors import ExperimentConfigError
 from softinduct_ros.sim.errors import SimConfigError
 from softinduct_ros.sim.protocols import BedKind, ProtocolKind, schedule_for
 from softinduct_ros.sim.recording import BagRecorder
 from softinduct_ros.sim.runner import RunOptions, build_bed, recording_config_for, run
 
-__all__ = ["register"]
+__all__ = ["default_params_file", "register", "write_calibration"]
+
+_CLOSED_LOOP_OPTIONS = ("controller", "feedback", "load_torque", "mass", "steps", "step_duration", "params")
+
+
+def default_params_file(kind: BedKind) -> Path:
+    """``config/experiments/<bed>.yaml`` of the source tree."""
+    return Path(__file__).resolve().parents[2] / "config" / "experiments" / f"{kind.value}.yaml"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,18 +56,41 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--protocol", choices=[p.value for p in ProtocolKind], default=ProtocolKind.CALIBRATION.value,
                         help="scripted valve-command sequence (default: calibration)")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="simulated seconds (default: the whole protocol)")
+                        help="simulated seconds of a scripted run (default: the whole protocol)")
     parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                         help="write a rosbag2 MCAP bag of the graph's topics to this new folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    loop = parser.add_argument_group("closed loop (any of these runs the seed's step protocol)")
+    loop.add_argument("--controller", choices=[m.value for m in LoopMode], default=None,
+                      help="controller (default: the seed's: revolute_pid, continuum_rate, bellows_rate)")
+    loop.add_argument("--feedback", choices=[f.value for f in FeedbackKind], default=None,
+                      help="estimate (inductance sensors, default) or ground_truth (encoder / camera / IMU)")
+    loop.add_argument("--load-torque", type=float, default=None, metavar="NM", help="revolute load torque (N m)")
+    loop.add_argument("--mass", type=float, default=None, metavar="KG", help="bellows end mass: 0 (default) or 9 kg")
+    loop.add_argument("--steps", type=int, default=None, metavar="N", help="reference steps (default: all)")
+    loop.add_argument("--step-duration", type=float, default=None, metavar="S", help="seconds per step (default 10)")
+    loop.add_argument("--params", type=Path, default=None, metavar="FILE.yaml",
+                      help="calibration and controller parameters (default: config/experiments/<bed>.yaml)")
+    parser.add_argument("--calibrate-to", type=Path, default=None, metavar="FILE.yaml",
+                        help="run the calibration and verification protocols, fit the bed's calibration and "
+                             "write it with the loop's node parameters to this params file")
     parser.set_defaults(func=_handle)
 
 
 def _handle(args: argparse.Namespace) -> int:
+    kind = BedKind(args.bed)
+    if args.calibrate_to is not None:
+        return _calibrate(args, kind)
+    if any(getattr(args, name) is not None for name in _CLOSED_LOOP_OPTIONS):
+        return _closed_loop(args, kind)
+    return _scripted(args, kind)
+
+
+def _scripted(args: argparse.Namespace, kind: BedKind) -> int:
     if args.duration is not None and not args.duration > 0.0:
         raise SimConfigError(f"--duration {args.duration} must be > 0 s")
-    kind, protocol = BedKind(args.bed), ProtocolKind(args.protocol)
+    protocol = ProtocolKind(args.protocol)
     bed = build_bed(kind, seed=args.seed)
     schedule = schedule_for(kind, protocol, bed.max_pressure_pa)
     recorder = None
@@ -51,3 +104,62 @@ def _handle(args: argparse.Namespace) -> int:
     summary = {"bed": kind.value, "protocol": protocol.value, "seed": args.seed, **result.summary()}
     emit(summary, args.json, title=f"simulate {kind.value} {protocol.value}")
     return 0
+
+
+def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_values: dict[str, Any]) -> ExperimentConfig:
+    mode = LoopMode(args.controller) if args.controller else SEED_CONTROLLER[kind]
+    if args.load_torque is not None and kind is not BedKind.REVOLUTE:
+        raise ExperimentConfigError(f"--load-torque applies to the revolute bed, not {kind.value}; use --mass")
+    if args.mass is not None and kind is not BedKind.BELLOWS:
+        raise ExperimentConfigError(f"--mass applies to the bellows bed, not {kind.value}")
+    optional = {"steps": args.steps, "step_duration_s": args.step_duration, "load_torque_n_m": args.load_torque,
+                "end_mass_kg": args.mass}
+    return ExperimentConfig(mode, FeedbackKind(args.feedback or FeedbackKind.ESTIMATE.value), seed=args.seed,
+                            controller_parameters=controller_values,
+                            **{k: v for k, v in optional.items() if v is not None})
+
+
+def _closed_loop(args: argparse.Namespace, kind: BedKind) -> int:
+    params = args.params or default_params_file(kind)
+    if not params.is_file():
+        raise ExperimentConfigError(f"parameter file {params} does not exist; write it with "
+                                    f"'softinduct simulate {kind.value} --calibrate-to {params}'")
+    controller_values = {k: v for k, v in read_ros_parameters(params, "controller").items() if "." in k}
+    config = _experiment_config(args, kind, controller_values)
+    result = run_experiment(config, read_parameters(params, kind), args.record)
+    extras = dict(result.extras)
+    summary = {"bed": kind.value, "controller": config.mode.value, "feedback": config.feedback.value,
+               "seed": config.seed, "params": str(params), "load_torque_n_m": config.load_torque_n_m,
+               "end_mass_kg": config.end_mass_kg, **report_summary(result.report, extras),
+               **{k: v for k, v in extras.items() if k.startswith(("max_setpoint", "steady_preload"))},
+               "wall_time_s": result.wall_time_s, "bag": str(result.bag_dir or "")}
+    if not args.json:
+        summary.pop("per_step")
+    emit(summary, args.json, title=f"closed loop {kind.value} {config.mode.value} ({config.feedback.value} feedback)")
+    return 0
+
+
+def _calibrate(args: argparse.Namespace, kind: BedKind) -> int:
+    sample_period_s = 0.05 if kind is BedKind.BELLOWS else 0.02
+    data = collect_sweep(kind, ProtocolKind.CALIBRATION, args.seed, sample_period_s, args.duration)
+    check = collect_sweep(kind, ProtocolKind.VERIFICATION, args.seed + 1, sample_period_s, args.duration)
+    summary = write_calibration(args.calibrate_to, kind, args.seed, data, check)
+    emit(summary, args.json, title=f"calibration of the {kind.value} bed")
+    return 0
+
+
+def write_calibration(path: Path, kind: BedKind, seed: int, data: SweepData, check: SweepData) -> dict[str, Any]:
+    """Fit ``data``, verify on ``check``, write the params file; return the figures."""
+    calibration = calibrate(kind, data)
+    scores = verify(calibration, check)
+    nodes = loop_parameters(kind)
+    for node, values in calibration_parameters(calibration).items():
+        nodes[node] = nodes.get(node, {}) | values
+    header = (f"softinduct simulate {kind.value} --calibrate-to (seed {seed}): fitted on the simulated "
+              f"calibration sweep, verified on the verification sweep (seed {seed + 1}).\n"
+              + "\n".join(f"verification {k}: {v:.6g}" for k, v in scores.items()))
+    write_parameters(path, nodes, header)
+    return {"bed": kind.value, "params": str(path), "samples": int(data.time_s.size),
+            **{f"fit_{k}": v for k, v in (calibration.scores or {}).items()},
+            **{f"verification_{k}": v for k, v in scores.items()},
+            "fitted_pressure_per_angle_pa_per_rad": calibration.pressure_per_angle_pa_per_rad}

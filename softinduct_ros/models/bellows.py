@@ -616,7 +616,7 @@ class JointInductanceTable:
         l_h = table.inductances(u_a, v_a, u_b, v_b)     # ndarray (4,), H; NaN outside the table
 
     Accuracy of the defaults (41 x 41 grid over |u|, |v| <= 45 deg per half, against the fast path)
-    is measured by ``benchmarks/bench_bellows.py``.
+    is measured by ``softinduct_ros.bench.bellows``.
     """
 
     def __init__(

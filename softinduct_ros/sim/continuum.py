@@ -18,7 +18,7 @@ spine-tie friction, ``mu_f r_c (F1 + F2) + M_0``). The friction produces the pre
 hysteresis of Fig 5.15. ``mu_f = 0.2`` and ``M_0 = 0.06 N m`` were chosen so that a linear fit of
 angle on the measured pressure difference over the §5.3.2 calibration ramps (+/-0.1 MPa, five
 times in ten minutes) has R^2 ~ 0.82 with a slope ~ 580 deg/MPa (seed, Table 5.4: 0.826 and
-597 deg/MPa); ``benchmarks/bench_sim.py`` reports the values of the current build.
+597 deg/MPa); ``softinduct_ros.bench.sim`` reports the values of the current build.
 
 Ground truth: a camera at 120 fps with pixel-level angle noise (§5.3.4). Pressures are limited to
 0.20 MPa (§5.3.4).
