@@ -105,3 +105,13 @@ def probe_messages(group: ProcessGroup, duration_s: float, *topics: str, timeout
 def executable(name: str) -> str:
     """Path of an installed console script of the venv running the tests."""
     return str(Path(sys.executable).parent / name)
+
+
+def console_scripts() -> set[str]:
+    """Console scripts of the installed softinduct_ros (the venv's record, not a stale egg-info in the tree)."""
+    import importlib.metadata
+    import sysconfig
+
+    site = [sysconfig.get_paths()["purelib"]]
+    dists = [d for d in importlib.metadata.distributions(path=site) if d.metadata["Name"] == "softinduct_ros"]
+    return {ep.name for dist in dists for ep in dist.entry_points if ep.group == "console_scripts"}

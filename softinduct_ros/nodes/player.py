@@ -39,7 +39,7 @@ _LATENESS_WINDOW = 100_000  # messages kept for the lateness percentiles
 _MIN_PLAYBACK_DEPTH = 100
 _CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
-SPECS = (
+PARAMETERS = (
     ParameterSpec("bag", str, "", "bag folder or .mcap file to play", read_only=True),
     ParameterSpec("rate", float, 1.0, "playback speed factor", read_only=True,
                   min_value=0.001, max_value=1000.0),
@@ -155,7 +155,7 @@ class PlayerNode(SoftinductNode):
     """
 
     def __init__(self, **node_kwargs: Any) -> None:
-        super().__init__("player", SPECS, **node_kwargs)
+        super().__init__("player", PARAMETERS, **node_kwargs)
         p = self.params
         if not p["bag"]:
             raise ConfigurationError("parameter bag is empty; set it to a bag folder or .mcap file")

@@ -58,7 +58,7 @@ __all__ = [
 
 _NS_PER_S = 1_000_000_000
 
-SPECS = (
+PARAMETERS = (
     ParameterSpec("topics", str, [], "topics to record (with regex empty and this empty: all)",
                   array=True, read_only=True),
     ParameterSpec("regex", str, "", "also record topics matching this Python regex", read_only=True),
@@ -225,7 +225,7 @@ class RecorderNode(SoftinductNode):
     """
 
     def __init__(self, **node_kwargs: Any) -> None:
-        super().__init__("recorder", SPECS, **node_kwargs)
+        super().__init__("recorder", PARAMETERS, **node_kwargs)
         p = self.params
         self.selection = TopicSelection(p["topics"], p["regex"], p["exclude_regex"])
         self.bag_dir = Path(p["output_dir"]) / (p["bag_name"] or default_bag_name())

@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.metadata
 import os
 import subprocess
 from pathlib import Path
 
 import pytest
-from ros_testing import REPO
+from ros_testing import REPO, console_scripts
 
 pytestmark = pytest.mark.slow
-
-
-def _console_scripts() -> set[str]:
-    dist = importlib.metadata.distribution("softinduct_ros")
-    return {ep.name for ep in dist.entry_points if ep.group == "console_scripts"}
 
 
 def test_colcon_build_installs_every_executable_and_the_ament_index(tmp_path: Path) -> None:
@@ -26,7 +20,7 @@ def test_colcon_build_installs_every_executable_and_the_ament_index(tmp_path: Pa
     for package in ("softinduct_msgs", "softinduct_ros"):
         assert (install / package / "share" / "ament_index" / "resource_index" / "packages" / package).is_file()
         assert (install / package / "share" / package / "package.xml").is_file()
-    scripts = _console_scripts()
+    scripts = console_scripts()
     assert "softinduct" in scripts
     for name in scripts:
         executable = install / "softinduct_ros" / "lib" / "softinduct_ros" / name
