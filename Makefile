@@ -13,10 +13,10 @@ test: setup
 test-fast: setup
 	$(PY) -m pytest -m "not slow"
 
+# The main job: the revolute-joint experiment through the multi-process ROS graph (README).
+# make run ARGS=--full plays the seed's whole protocol; see softinduct experiment --help.
 run: setup
-	@echo "make run: the closed-loop revolute-joint experiment arrives with the controller and launcher issues (#7, #9)."
-	@echo "Until then 'make test' exercises what has landed; see README.md."
-	@exit 1
+	$(VENV)/bin/softinduct experiment revolute $(ARGS)
 
 lint: setup
 	$(VENV)/bin/ruff check softinduct_ros test
