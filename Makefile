@@ -1,5 +1,5 @@
 # softinduct: the two commands a user needs are `make run` and `make test`; both bootstrap.
-.PHONY: setup test test-fast run lint clean
+.PHONY: setup test test-fast run bench lint clean
 
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -17,6 +17,10 @@ test-fast: setup
 # make run ARGS=--full plays the seed's whole protocol; see softinduct experiment --help.
 run: setup
 	$(VENV)/bin/softinduct experiment revolute $(ARGS)
+
+# Latency, loss, CPU and throughput of the graph (docs/performance.md); make bench ARGS=--quick.
+bench: setup
+	$(VENV)/bin/softinduct bench $(ARGS)
 
 lint: setup
 	$(VENV)/bin/ruff check softinduct_ros test

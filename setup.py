@@ -17,6 +17,7 @@ NODE_EXECUTABLES: dict[str, str] = {
     "controller": "softinduct_ros.nodes.controller:main",
     "reference": "softinduct_ros.nodes.reference:main",
     "plant_sim": "softinduct_ros.nodes.plant_sim:main",
+    "composed": "softinduct_ros.nodes.composed:main",
 }
 
 setup(

@@ -12,6 +12,7 @@ pneumatics:
     safe_state: vent                  # vent | hold | base
     base_pressure_pa: [0.0]
     over_limit: reject                # reject | clip
+    publish_on_setpoint: false        # true: also publish at once on each set-point (no sampling delay)
     autostart: true
     diagnostics_period_s: 0.2
     hardware_retry_s: 1.0

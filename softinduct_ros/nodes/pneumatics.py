@@ -1,8 +1,9 @@
 """``pneumatics``: safety-checked valve commands from pressure set-points (the last line of defence).
 
 Subscribes ``/pressure_setpoint`` (softinduct_msgs/PressureArray) and ``/estop`` (std_msgs/Bool,
-transient-local); every ``1 / rate_hz`` runs :class:`~softinduct_ros.control.safety.PressureSafety`
-(limits, slew, watchdog, e-stop latch, lifecycle) and writes the command to its outputs: the
+transient-local); every ``1 / rate_hz`` (and, with ``publish_on_setpoint``, on each set-point)
+runs :class:`~softinduct_ros.control.safety.PressureSafety` (limits, slew, watchdog, e-stop
+latch, lifecycle) and writes the command to its outputs: the
 ``/valve_command`` topic always (what the simulated plant consumes), plus an MCP4728 DAC when
 ``backend = mcp4728``. With ``pressure_backend = ads1115`` it also publishes measured
 ``/pressures``.
@@ -89,6 +90,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
        "Pa", array=True, min_length=1, min_value=0.0, max_value=1.0e6),
     _p("over_limit", str, "reject", "set-points above the limit: reject the cycle or clip",
        choices=tuple(p.value for p in OverLimitPolicy)),
+    _p("publish_on_setpoint", bool, False, "also run a cycle and publish at once on each set-point (no "
+       "sampling delay of up to 1 / rate_hz; docs/performance.md)"),
     _p("autostart", bool, True, "activate at start (else wait for ~/activate)"),
     _p("diagnostics_period_s", float, 0.2, "period of /diagnostics", "s", min_value=0.01, max_value=10.0),
     _p("hardware_retry_s", float, 1.0, "wait before re-opening a failed device", "s",
@@ -169,6 +172,7 @@ class PneumaticsNode(SoftinductNode):
         super().__init__("pneumatics", PARAMETERS, [_check], **node_kwargs)
         values = self.params.values()
         self._names = tuple(values["actuator_names"])
+        self._publish_on_setpoint = values["publish_on_setpoint"]
         self._safety = PressureSafety(safety_config(values))
         self._pending: NDArray[np.float64] | None = None
         self._pending_stamp: Any = None
@@ -233,6 +237,8 @@ class PneumaticsNode(SoftinductNode):
             else:
                 values = values[[names.index(name) for name in self._names]]
         self._pending, self._pending_stamp = values, msg.header.stamp
+        if self._publish_on_setpoint:
+            self._tick()
 
     def _on_estop(self, msg: Bool) -> None:
         self._safety.set_estop(bool(msg.data))

@@ -13,4 +13,5 @@ def test_docs_nodes_md_is_what_the_declarations_generate() -> None:
 
 
 def test_every_node_executable_is_in_the_catalog() -> None:
-    assert console_scripts() - {"softinduct"} == {entry.executable for entry in NODES}
+    # composed is the container that runs catalogued nodes together (docs/performance.md)
+    assert console_scripts() - {"softinduct", "composed"} == {entry.executable for entry in NODES}

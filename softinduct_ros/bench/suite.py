@@ -1,0 +1,407 @@
+"""``softinduct bench``: the graph against its physical limits and baselines, in one run.
+
+Sections (each a list of figures with unit, configuration, and where one exists a baseline
+measured in the same run and the ratio):
+
+- ``graph``: the revolute graph (:mod:`.graph`) per deployment at 1 kHz sensing and control, and
+  the seed's 250 Hz control loop with every node in its own process, before/after
+  ``pneumatics.publish_on_setpoint``; end-to-end latency vs hops x the one-hop floor, loss,
+  jitter, CPU; the executors compared on the composed chain;
+- ``reader``: scan rate vs the datasheet limit for 1/2/4 channels (driver on the emulated bus,
+  :mod:`.ldc1614`, and through the node), bus transfers per scan, the isolated one-hop latency;
+- ``recorder``: write path msg/s and MB/s (:mod:`.bag_writer`, vs rosbags' writer) and what the
+  node recorded in the graph run, with loss against the probe;
+- ``models``: bellows fast path vs reference (:mod:`.bellows`), simulator real-time factors (:mod:`.sim`).
+
+Pure (no rclpy): ROS runs in child processes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from softinduct_ros.bench import bag_writer, bellows, graph, ldc1614, sim
+from softinduct_ros.bench.graph import Deployment, GraphConfig
+from softinduct_ros.bench.machine import describe_machine, load_average
+from softinduct_ros.errors import ConfigurationError
+
+__all__ = ["REQUIRED_KEYS", "SECTIONS", "SuiteOptions", "bag_summary", "best_run", "figure", "graph_configs", "main",
+           "print_table", "run_suite", "write_json"]
+
+SECTIONS = ("graph", "reader", "recorder", "models")
+REQUIRED_KEYS = ("e2e_latency_p50_ms", "e2e_latency_p99_ms", "e2e_lost_messages", "graph_cpu_cores",
+                 "recorder_msgs_per_s", "deployment")
+TARGETS = {"best_e2e_p99_ms": 2.0, "best_graph_cpu_cores": 1.0, "per_process_250hz_e2e_p99_ms": 5.0,
+           "recorder_msgs_per_s": 20_000.0}
+
+
+@dataclass(frozen=True)
+class SuiteOptions:
+    """What to run: ``quick`` shortens every section; ``duration_s`` overrides the graph window;
+    ``graph_keys`` (keys of :func:`graph_configs`) limits the graph runs (empty: all)."""
+
+    quick: bool = False
+    duration_s: float | None = None
+    sections: tuple[str, ...] = SECTIONS
+    workdir: Path | None = None
+    graph_keys: tuple[str, ...] = ()
+
+    @property
+    def graph_duration_s(self) -> float:
+        """Measurement window of each graph run, s."""
+        return self.duration_s if self.duration_s is not None else (5.0 if self.quick else 60.0)
+
+
+def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
+    """The measured graph configurations by key (1 kHz best-deployment candidates first)."""
+    base = GraphConfig(duration_s=options.graph_duration_s, warmup_s=1.0 if options.quick else 3.0)
+    seed = replace(base, deployment=Deployment.PER_PROCESS, control_rate_hz=250.0)
+    configs = {
+        "composed_events": base,
+        "composed_single": replace(base, executor="single"),
+        "per_process": replace(base, deployment=Deployment.PER_PROCESS),
+        "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
+        "per_process_250hz_on_setpoint": seed,
+        # revolute_sim.yaml's rates (sense 500 Hz, control 250 Hz): the launch files' default deployment
+        "launch_per_process_500hz": replace(seed, sense_rate_hz=500.0),
+        "launch_composed_500hz": replace(base, sense_rate_hz=500.0, control_rate_hz=250.0),
+    }
+    if not options.quick or options.graph_keys:
+        configs["composed_multi"] = replace(base, executor="multi")
+        configs["per_process_events"] = replace(base, deployment=Deployment.PER_PROCESS_EVENTS)
+    if options.graph_keys:
+        unknown = set(options.graph_keys) - set(configs)
+        if unknown:
+            raise ConfigurationError(f"graph configurations {sorted(unknown)} unknown; choose from {', '.join(configs)}")
+        return {key: configs[key] for key in options.graph_keys}
+    return configs
+
+
+_BEST_CANDIDATES = ("composed_events", "composed_single", "composed_multi", "per_process", "per_process_events")
+_LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz")
+
+
+def figure(name: str, value: float, unit: str, config: str, baseline: float | None = None,
+           baseline_name: str = "") -> dict[str, Any]:
+    """One figure; ``ratio = value / baseline`` when a baseline is given."""
+    item: dict[str, Any] = {"name": name, "value": value, "unit": unit, "config": config}
+    if baseline is not None:
+        item |= {"baseline": baseline, "baseline_name": baseline_name,
+                 "ratio": value / baseline if baseline else math.nan}
+    return item
+
+
+def _quiet(call: Callable[[], Any]) -> tuple[Any, str]:
+    """Run a benchmark's ``main`` capturing its printed table."""
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        result = call()
+    return result, buffer.getvalue()
+
+
+# --- graph -------------------------------------------------------------------------------------------
+
+
+def _graph_figures(key: str, run: dict[str, Any]) -> list[dict[str, Any]]:
+    e2e, floor, config = run["e2e_latency_ms"], run["one_hop_latency_ms"], f"{key}: {run['config']}"
+    figures = [figure(f"{key} e2e latency {q}", e2e[q], "ms", config, run["middleware_limit_ms"][q],
+                      f"{run['hops']} hops x one-hop {q} (same run)") for q in ("p50", "p99")]
+    figures += [figure(f"{key} e2e latency {q}", e2e[q], "ms", config) for q in ("p99_9", "max")]
+    figures += [figure(f"{key} one-hop latency (/inductance) {q}", floor[q], "ms", config) for q in ("p50", "p99")]
+    figures.append(figure(f"{key} e2e lost messages", run["e2e_lost_messages"], "messages", config))
+    figures.append(figure(f"{key} scan rate", run["scan_rate_hz"], "Hz", config,
+                          run["topics"]["/inductance"]["nominal_rate_hz"], "requested"))
+    for topic, stats in run["topics"].items():
+        figures.append(figure(f"{key} {topic} jitter p99", stats["jitter_p99_ms"], "ms", config))
+    figures.append(figure(f"{key} graph CPU", run["graph_cpu_cores"], "cores", config, 1.0, "one core"))
+    figures += [figure(f"{key} CPU {label}", cores, "cores", config)
+                for label, cores in run["process_cpu_cores"].items()]
+    scans_per_s = max(run["scan_rate_hz"], 1e-9)
+    figures += [figure(f"{key} CPU per scan {label}", 1e6 * cores / scans_per_s, "us", config)
+                for label, cores in run["process_cpu_cores"].items()]
+    figures.append(figure(f"{key} machine busy (all processes)", run["machine_busy_cores"], "cores", config,
+                          float(describe_machine()["cpu_count"]), "CPU count"))
+    return figures
+
+
+def _executor_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    base = runs.get("composed_single")
+    figures = []
+    for key in ("composed_events", "composed_multi"):
+        if key in runs and base is not None:
+            figures.append(figure(f"executor {key.split('_')[1]}: composed e2e p99",
+                                  runs[key]["e2e_latency_ms"]["p99"], "ms", runs[key]["config"],
+                                  base["e2e_latency_ms"]["p99"], "SingleThreadedExecutor (same run)"))
+    return figures
+
+
+def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Every graph configuration; returns the runs by key and their figures."""
+    runs: dict[str, dict[str, Any]] = {}
+    figures: list[dict[str, Any]] = []
+    for key, config in graph_configs(options).items():
+        print(f"graph: {key} ({config.name}), load average {load_average()[0]:.2f}", flush=True)
+        runs[key] = graph.run_graph(config, workdir / key)
+        figures += _graph_figures(key, runs[key])
+    return runs, figures + _executor_figures(runs)
+
+
+def best_run(runs: dict[str, dict[str, Any]], keys: Sequence[str] = _BEST_CANDIDATES) -> str | None:
+    """Of ``keys`` (default: the 1 kHz deployments), a lossless run before a lossy one, then the lowest
+    e2e p99 (a raw loss count would favour a run that produced fewer scans)."""
+    candidates = [key for key in keys if key in runs]
+    if not candidates:
+        return None
+    return min(candidates, key=lambda k: (runs[k]["e2e_lost_messages"] > 0, runs[k]["e2e_latency_ms"]["p99"]))
+
+
+# --- reader ------------------------------------------------------------------------------------------
+
+
+def run_reader_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Driver scan rate vs the datasheet (emulated bus), then the node alone for 1/2/4 channels."""
+    driver, _ = _quiet(lambda: ldc1614.run(n_scans=300 if options.quick else 2000))
+    figures = []
+    for fig in driver.values():
+        n = fig["channels"]
+        config = f"driver on the emulated bus, {n} channel(s), RCOUNT {fig['rcount']}, 1 kHz requested"
+        figures.append(figure(f"reader driver {n} ch scan rate", fig["achieved_scan_rate_hz"], "Hz", config,
+                              fig["datasheet_scan_rate_hz"], "datasheet scan rate of the configuration"))
+        figures.append(figure(f"reader driver {n} ch bus transfers per scan", fig["transfers_per_scan"], "transfers",
+                              config, fig["minimum_transfers_per_scan"], "minimum (MSB + LSB per channel)"))
+        figures.append(figure(f"reader driver {n} ch I2C time per scan at 400 kHz",
+                              fig["i2c_time_per_scan_us_400khz"], "us", config, 1e6 / fig["datasheet_scan_rate_hz"],
+                              "scan period"))
+        figures.append(figure(f"reader driver {n} ch Python cost per scan", fig["python_cost_per_scan_us"], "us",
+                              config, 1e6 / fig["datasheet_scan_rate_hz"], "scan period"))
+    nodes = {}
+    for n in (1, 2, 4):
+        node = graph.run_reader(n, 1000.0, 3.0 if options.quick else 15.0, workdir / f"reader_{n}ch")
+        nodes[n] = node
+        config = f"ldc1614_reader node alone, {n} channel(s), 1 kHz, own process; load {node['load_average'][0]:.2f}"
+        datasheet = driver[f"channels_{n}"]["datasheet_scan_rate_hz"]
+        figures.append(figure(f"reader node {n} ch scan rate", node["scan_rate_hz"], "Hz", config, datasheet,
+                              "datasheet scan rate of the configuration"))
+        figures.append(figure(f"reader node {n} ch sequence gaps", node["sequence_gaps"], "messages", config))
+        figures.append(figure(f"reader node {n} ch CPU", node["reader_cpu_cores"], "cores", config))
+        figures += [figure(f"one hop (reader -> probe, {n} ch) {q}", node["one_hop_latency_ms"][q], "ms", config)
+                    for q in ("p50", "p99")]
+    return {"driver": driver, "node": nodes}, figures
+
+
+# --- recorder ----------------------------------------------------------------------------------------
+
+
+def bag_summary(bag: Path) -> dict[str, Any]:
+    """Messages, duration, bytes and per-topic counts of a rosbag2 bag folder."""
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    duration_s = info["duration"]["nanoseconds"] * 1e-9
+    size = sum(p.stat().st_size for p in bag.iterdir() if p.suffix == ".mcap")
+    counts = {t["topic_metadata"]["name"]: t["message_count"] for t in info["topics_with_message_count"]}
+    return {"messages": info["message_count"], "duration_s": duration_s, "bytes": size, "topic_counts": counts}
+
+
+def recorder_node_figures(run: dict[str, Any], key: str) -> list[dict[str, Any]]:
+    """What the recorder node wrote in a graph run, and the ``/inductance`` scans it missed."""
+    bag = Path(run["bag"])
+    summary = bag_summary(bag)
+    probe = np.load(Path(run["logs"]) / "probe.npz")
+    stamps = probe["/inductance/stamp_ns"]
+    recorded = graph.bag_stamps(bag, "/inductance")[0]
+    inside = stamps[(stamps >= recorded.min()) & (stamps <= recorded.max())] if recorded.size else stamps
+    missed = graph.hop_loss(np.unique(inside), np.unique(recorded))
+    config = f"recorder node in the graph run {key} (all topics, zstd)"
+    rate = summary["messages"] / max(summary["duration_s"], 1e-9)
+    return [figure("recorder node msg/s in the graph", rate, "msg/s", config),
+            figure("recorder node MB/s in the graph (file)", summary["bytes"] / max(summary["duration_s"], 1e-9) / 1e6,
+                   "MB/s", config),
+            figure("recorder node /inductance scans missed", missed, "messages", config, float(inside.size),
+                   "scans the probe saw while the recorder ran")]
+
+
+def run_recorder_section(options: SuiteOptions, runs: dict[str, dict[str, Any]]) -> tuple[dict[str, Any], list]:
+    """Write path vs rosbags, then the node's recording of the best graph run."""
+    n_messages = 20_000 if options.quick else 200_000
+    result, _ = _quiet(lambda: bag_writer.main(n_messages))
+    figures = []
+    for chunks in ("zstd", "none"):
+        ours, theirs = result[chunks]["softinduct"], result[chunks]["rosbags"]
+        config = f"BagWriter write path, {n_messages} messages, mean {result['mean_payload_bytes']:.0f} B, {chunks}"
+        figures.append(figure(f"recorder write path msg/s ({chunks})", ours["msg_per_s"], "msg/s", config,
+                              theirs["msg_per_s"], "rosbags Writer (same run)"))
+        figures.append(figure(f"recorder write path MB/s ({chunks})", ours["mb_per_s"], "MB/s", config,
+                              theirs["mb_per_s"], "rosbags Writer (same run)"))
+    key = best_run(runs)
+    if key is not None and runs[key]["bag"]:
+        figures += recorder_node_figures(runs[key], key)
+    figures.append(figure("softinduct bag reprocess throughput", math.nan, "msg/s", "not available: the "
+                          "command does not exist yet"))
+    return result, figures
+
+
+def run_player_section(options: SuiteOptions, runs: dict[str, dict[str, Any]], workdir: Path) -> list[dict[str, Any]]:
+    """Replay the best graph run's ``/inductance`` with the player node: arrival vs recorded timing."""
+    key = best_run(runs)
+    if key is None or not runs[key]["bag"]:
+        return [figure("player timing error p99", math.nan, "ms", "not measured: no graph run with a bag")]
+    played = graph.run_player(Path(runs[key]["bag"]), 2.0 if options.quick else 10.0, workdir / "player")
+    config = (f"player node replaying /inductance ({played['messages']} messages) of the {key} bag, "
+              f"load {load_average()[0]:.2f}")
+    return [figure(f"player timing error {q}", played["error_ms"][q], "ms", config) for q in ("p50", "p99", "max")]
+
+
+# --- models ------------------------------------------------------------------------------------------
+
+
+def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Bellows fast path vs reference, and the beds' real-time factors."""
+    bellows_args = ["--pairs", "2", "--poses", "40", "--grid", "11"] if options.quick else []
+    bellows_result, _ = _quiet(lambda: bellows.main(bellows_args))
+    sim_result, _ = _quiet(lambda: sim.main(["--quick"] if options.quick else []))
+    ref = bellows_result["reference_vs_fast"]
+    figures = [figure("bellows fast path speed-up per circuit pose", ref["speedup_per_circuit_pose"], "x",
+                      "bellows inductance: fast batched path vs adaptive reference (estimated per pose)")]
+    for bed, rtf in sim_result["real_time_factor"].items():
+        figures.append(figure(f"simulator real-time factor {bed}", rtf, "x real time",
+                              f"in-process bed.step at 1 ms ({bed})", 1.0, "real time"))
+    return {"bellows": bellows_result, "sim": sim_result["real_time_factor"]}, figures
+
+
+# --- whole suite -------------------------------------------------------------------------------------
+
+
+def _targets(runs: dict[str, dict[str, Any]], key: str | None, recorder_rate: float) -> list[dict[str, Any]]:
+    targets = []
+    if key is not None:
+        best = runs[key]
+        targets += [
+            {"target": "best deployment: e2e p99 <= 2 ms at 1 kHz", "value": best["e2e_latency_ms"]["p99"],
+             "met": best["e2e_latency_ms"]["p99"] <= TARGETS["best_e2e_p99_ms"], "config": key},
+            {"target": "best deployment: zero loss at 1 kHz", "value": best["e2e_lost_messages"],
+             "met": best["e2e_lost_messages"] == 0, "config": key},
+            {"target": "whole graph <= 1 core", "value": best["graph_cpu_cores"],
+             "met": best["graph_cpu_cores"] <= TARGETS["best_graph_cpu_cores"], "config": key}]
+    for seed_key in ("per_process_250hz_fixed", "per_process_250hz_on_setpoint"):
+        if seed_key in runs:
+            run = runs[seed_key]
+            met = run["e2e_latency_ms"]["p99"] <= TARGETS["per_process_250hz_e2e_p99_ms"] and not run["e2e_lost_messages"]
+            targets.append({"target": "per process, 1 kHz sensing, 250 Hz control: e2e p99 <= 5 ms, zero loss",
+                            "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"]], "met": met,
+                            "config": seed_key})
+    if not math.isnan(recorder_rate):
+        targets.append({"target": "recorder >= 20,000 msg/s", "value": recorder_rate,
+                        "met": recorder_rate >= TARGETS["recorder_msgs_per_s"], "config": "write path, zstd"})
+    return targets
+
+
+def _headline(runs: dict[str, dict[str, Any]], recorder: dict[str, Any] | None) -> dict[str, Any]:
+    key = best_run(runs)
+    best = runs.get(key) if key else None
+    nan = math.nan
+    launch = best_run(runs, _LAUNCH_CANDIDATES)
+    return {
+        "deployment": key or "not measured",
+        "launch_deployment": launch or "not measured",
+        "e2e_latency_p50_ms": best["e2e_latency_ms"]["p50"] if best else nan,
+        "e2e_latency_p99_ms": best["e2e_latency_ms"]["p99"] if best else nan,
+        "e2e_lost_messages": best["e2e_lost_messages"] if best else nan,
+        "graph_cpu_cores": best["graph_cpu_cores"] if best else nan,
+        "recorder_msgs_per_s": recorder["zstd"]["softinduct"]["msg_per_s"] if recorder else nan,
+    }
+
+
+def run_suite(options: SuiteOptions) -> dict[str, Any]:
+    """Run the chosen sections; returns the JSON-ready result (headline keys, figures, details)."""
+    workdir = options.workdir or Path("/tmp") / f"softinduct-bench-{time.strftime('%Y%m%d-%H%M%S')}"
+    started = time.time()
+    machine = describe_machine()
+    runs: dict[str, dict[str, Any]] = {}
+    details: dict[str, Any] = {}
+    figures: list[dict[str, Any]] = []
+    if "graph" in options.sections:
+        runs, found = run_graph_section(options, workdir)
+        figures += found
+    if "reader" in options.sections:
+        details["reader"], found = run_reader_section(options, workdir)
+        figures += found
+    recorder = None
+    if "recorder" in options.sections:
+        recorder, found = run_recorder_section(options, runs)
+        figures += found + run_player_section(options, runs, workdir)
+    if "models" in options.sections:
+        details["models"], found = run_models_section(options)
+        figures += found
+    headline = _headline(runs, recorder)
+    return {**headline, "quick": options.quick, "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
+            "elapsed_s": time.time() - started, "machine": machine, "load_average_end": list(load_average()),
+            "targets": _targets(runs, best_run(runs), headline["recorder_msgs_per_s"]), "figures": figures,
+            "graph_runs": runs, **details}
+
+
+def _format(value: Any) -> str:
+    if isinstance(value, float):
+        return "n/a" if math.isnan(value) else f"{value:.4g}"
+    return str(value)
+
+
+def print_table(result: dict[str, Any], stream: Any = None) -> None:
+    """The figures as a table, then the targets."""
+    write = (lambda line: print(line, file=stream)) if stream is not None else print
+    machine = result["machine"]
+    write(f"machine: {machine['cpu_count']} CPUs, Python {machine['python']}, rclpy "
+          f"{machine['versions']['ros-rclpy']}, rmw_fastrtps_cpp {machine['versions']['ros-rmw-fastrtps-cpp']}, "
+          f"load average at start {machine['load_average'][0]:.2f}, at end {result['load_average_end'][0]:.2f}")
+    write(f"{'figure':<58} {'value':>10} {'unit':<11} {'baseline':>10} {'ratio':>7}")
+    for item in result["figures"]:
+        write(f"{item['name']:<58} {_format(item['value']):>10} {item['unit']:<11} "
+              f"{_format(item.get('baseline', '')):>10} {_format(item.get('ratio', '')):>7}")
+    write(f"deployment (best at 1 kHz): {result['deployment']}; at the launch files' rates: "
+          f"{result['launch_deployment']}")
+    for target in result["targets"]:
+        write(f"target {'MET   ' if target['met'] else 'MISSED'} {target['target']}: {target['value']} ({target['config']})")
+
+
+def write_json(result: dict[str, Any], path: Path) -> Path:
+    """Write ``result`` as JSON (NaN as null)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_json_safe(result), indent=1))
+    return path
+
+
+def _json_safe(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return None if math.isnan(value) else float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
+    """``python -m softinduct_ros.bench.suite [--quick]``: print the table and return the result."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args(list(argv) if argv is not None else None)
+    result = run_suite(SuiteOptions(quick=args.quick))
+    print_table(result)
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,118 @@
+"""Composed executable: several softinduct nodes in one process, spun by one chosen executor.
+
+Every node is its own process by default (one console script each); at 1 kHz the per-process
+Python and executor cost saturates a 2-core machine (DESIGN.md §4, docs/performance.md), so
+this executable runs a chosen set of nodes together::
+
+    python -m softinduct_ros.nodes.composed --nodes plant_sim,ldc1614_reader,calibration \\
+        --executor events --ros-args --params-file config/revolute_sim.yaml
+
+Parameters: with several nodes in one process, give parameter files keyed by node name (each
+node reads its own section); a ``-p name:=value`` override would apply to every node.
+Messages between the composed nodes still go through the middleware (intra-process
+communication is not used by rclpy), so other processes see every topic as usual.
+
+Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
+choice: one C++ event queue instead of rebuilding a wait set per callback), ``single``
+(``SingleThreadedExecutor``) or ``multi`` (``MultiThreadedExecutor``). The process stops
+cleanly on SIGINT/SIGTERM through :func:`~softinduct_ros.nodes.runtime.run_nodes`: every
+node's ``close()`` runs (valves vented, chip asleep, bag closed) before rclpy shuts down.
+"""
+
+from __future__ import annotations
+
+import argparse
+import enum
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+
+from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+
+from softinduct_ros.nodes.runtime import NodeFactory, run_nodes
+
+__all__ = ["NODE_CLASSES", "ExecutorKind", "executor_factory", "main", "node_factories", "parse_arguments"]
+
+#: Composable nodes: name -> (module, class). The name is the node's default name.
+NODE_CLASSES: dict[str, tuple[str, str]] = {
+    "plant_sim": ("plant_sim", "PlantSimNode"),
+    "ldc1614_reader": ("ldc1614_reader", "Ldc1614ReaderNode"),
+    "calibration": ("calibration", "CalibrationNode"),
+    "joint_estimator": ("joint_estimator", "JointEstimatorNode"),
+    "controller": ("controller", "ControllerNode"),
+    "pneumatics": ("pneumatics", "PneumaticsNode"),
+    "reference": ("reference", "ReferenceNode"),
+    "recorder": ("recorder", "RecorderNode"),
+    "player": ("player", "PlayerNode"),
+}
+
+
+class ExecutorKind(enum.Enum):
+    """The executor that spins the composed nodes."""
+
+    EVENTS = "events"
+    SINGLE = "single"
+    MULTI = "multi"
+
+
+def executor_factory(kind: ExecutorKind) -> Callable[[], Executor]:
+    """A zero-argument callable building the executor of ``kind`` (after ``rclpy.init``)."""
+    if kind is ExecutorKind.EVENTS:
+        return EventsExecutor
+    if kind is ExecutorKind.MULTI:
+        return MultiThreadedExecutor
+    return SingleThreadedExecutor
+
+
+def node_factories(names: Sequence[str], executor: ExecutorKind = ExecutorKind.SINGLE) -> list[NodeFactory]:
+    """The node classes of ``names`` (keys of :data:`NODE_CLASSES`), in the given order.
+
+    Raises:
+        ValueError: an unknown or repeated node name (the message lists the known ones), or the
+            recorder under the events executor.
+    """
+    if len(set(names)) != len(names):
+        raise ValueError(f"--nodes {','.join(names)}: a node may appear only once (node names must be unique)")
+    if "recorder" in names and executor is ExecutorKind.EVENTS:
+        raise ValueError("--nodes: the recorder cannot run under the events executor (its callbacks take "
+                         "MessageInfo, which rclpy's EventsExecutor does not deliver); run it in its own process "
+                         "or choose --executor single")
+    factories: list[NodeFactory] = []
+    for name in names:
+        if name not in NODE_CLASSES:
+            raise ValueError(f"--nodes: unknown node {name!r}; choose from {', '.join(NODE_CLASSES)}")
+        module, cls = NODE_CLASSES[name]
+        factories.append(getattr(importlib.import_module(f"softinduct_ros.nodes.{module}"), cls))
+    return factories
+
+
+def parse_arguments(argv: Sequence[str]) -> tuple[list[str], ExecutorKind]:
+    """The node names and executor from the arguments before ``--ros-args``."""
+    own = list(argv)
+    if "--ros-args" in own:
+        own = own[: own.index("--ros-args")]
+    parser = argparse.ArgumentParser(prog="composed", description=__doc__.splitlines()[0])
+    parser.add_argument("--nodes", required=True, help=f"comma-separated, from: {', '.join(NODE_CLASSES)}")
+    parser.add_argument("--executor", default=ExecutorKind.EVENTS.value, choices=[k.value for k in ExecutorKind])
+    parsed = parser.parse_args(own)
+    names = [name.strip() for name in parsed.nodes.split(",") if name.strip()]
+    if not names:
+        parser.error("--nodes: give at least one node")
+    return names, ExecutorKind(parsed.executor)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Console-script entry point: ``composed --nodes a,b [--executor events] [--ros-args ...]``."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    names, kind = parse_arguments(args)
+    try:
+        factories = node_factories(names, kind)
+    except ValueError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        sys.exit(2)
+    sys.exit(run_nodes(factories, [sys.argv[0], *args], executor_factory(kind)))
+
+
+if __name__ == "__main__":
+    main()

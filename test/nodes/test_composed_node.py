@@ -1,0 +1,67 @@
+"""The composed executable: argument parsing, node choice, and a real process stopped by SIGTERM."""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+
+import pytest
+import yaml
+from ros_testing import PYTHON, ProcessGroup, probe_messages, ros_environment, wait_for
+
+from softinduct_ros.nodes.calibration import CalibrationNode
+from softinduct_ros.nodes.composed import ExecutorKind, node_factories, parse_arguments
+from softinduct_ros.nodes.ldc1614_reader import Ldc1614ReaderNode
+
+
+def test_arguments_before_ros_args_choose_nodes_and_executor() -> None:
+    names, kind = parse_arguments(["--nodes", "ldc1614_reader,calibration", "--executor", "single",
+                                   "--ros-args", "--params-file", "x.yaml"])
+    assert names == ["ldc1614_reader", "calibration"] and kind is ExecutorKind.SINGLE
+
+
+def test_events_is_the_default_executor() -> None:
+    assert parse_arguments(["--nodes", "calibration"])[1] is ExecutorKind.EVENTS
+
+
+def test_factories_are_the_node_classes_in_order() -> None:
+    assert node_factories(["ldc1614_reader", "calibration"]) == [Ldc1614ReaderNode, CalibrationNode]
+
+
+def test_an_unknown_node_is_refused_with_the_known_ones() -> None:
+    with pytest.raises(ValueError, match="unknown node 'valves'; choose from plant_sim"):
+        node_factories(["valves"])
+
+
+def test_a_repeated_node_is_refused() -> None:
+    with pytest.raises(ValueError, match="only once"):
+        node_factories(["calibration", "calibration"])
+
+
+def test_the_recorder_is_refused_under_the_events_executor() -> None:
+    with pytest.raises(ValueError, match="recorder cannot run under the events executor"):
+        node_factories(["recorder"], ExecutorKind.EVENTS)
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("stop_signal", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_composed_nodes_talk_to_each_other_and_other_processes_and_stop_cleanly(
+        tmp_path: Path, stop_signal: signal.Signals) -> None:
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump({
+        "ldc1614_reader": {"ros__parameters": {"sample_rate_hz": 200.0, "sim_inductance_h": [4.0e-6, 5.0e-6]}},
+        "calibration": {"ros__parameters": {"diagnostics_period_s": 0.5}}}))
+    group = ProcessGroup(tmp_path, ros_environment())
+    try:
+        composed = group.start([PYTHON, "-m", "softinduct_ros.nodes.composed", "--nodes",
+                                "ldc1614_reader,calibration", "--executor", "events", "--ros-args",
+                                "--params-file", str(params)], "composed")
+        assert wait_for(lambda: "calibrating" in group.log(composed), 30.0), group.log(composed)
+        # /actuator_lengths exists only if the reader's scans reached calibration inside the process.
+        messages = probe_messages(group, 3.0, "/actuator_lengths:softinduct_msgs/msg/ActuatorLengthArray:sensor")
+        assert messages, group.log(composed)
+        assert all(m["msg"]["valid"] == [True, True] for m in messages)
+        assert group.stop(composed, stop_signal) == 0, group.log(composed)
+        assert "ERROR" not in group.log(composed), group.log(composed)
+    finally:
+        group.close()
