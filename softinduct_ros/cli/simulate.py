@@ -41,6 +41,13 @@ from softinduct_ros.sim.runner import RunOptions, build_bed, recording_config_fo
 
 __all__ = ["default_params_file", "register", "write_calibration"]
 
+_GAINS_NOTE = {
+    BedKind.REVOLUTE: "revolute gains are not set here: the loop uses Table 5.3 by feedback type (Smart Braid kp 18.15, "
+                      "ki 52.27, kd 4.16; encoder 19.80, 74.05, 3.4) and JOINT_GAIN_SCALE x those for revolute_joint; "
+                      "add revolute.kp/ki/kd to override",
+    BedKind.CONTINUUM: "continuum: seed k_c; a_cp, b_cp fitted (Eq 5.13)",
+    BedKind.BELLOWS: "bellows: seed a_p, k_p; k_d is 0 (0 kg) or 0.1 (9 kg) by load case unless bellows.kd is set",
+}
 _CLOSED_LOOP_OPTIONS = ("controller", "feedback", "load_torque", "mass", "steps", "step_duration", "params")
 
 
@@ -108,10 +115,6 @@ def _scripted(args: argparse.Namespace, kind: BedKind) -> int:
 
 def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_values: dict[str, Any]) -> ExperimentConfig:
     mode = LoopMode(args.controller) if args.controller else SEED_CONTROLLER[kind]
-    if args.load_torque is not None and kind is not BedKind.REVOLUTE:
-        raise ExperimentConfigError(f"--load-torque applies to the revolute bed, not {kind.value}; use --mass")
-    if args.mass is not None and kind is not BedKind.BELLOWS:
-        raise ExperimentConfigError(f"--mass applies to the bellows bed, not {kind.value}")
     optional = {"steps": args.steps, "step_duration_s": args.step_duration, "load_torque_n_m": args.load_torque,
                 "end_mass_kg": args.mass}
     return ExperimentConfig(mode, FeedbackKind(args.feedback or FeedbackKind.ESTIMATE.value), seed=args.seed,
@@ -120,6 +123,10 @@ def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_value
 
 
 def _closed_loop(args: argparse.Namespace, kind: BedKind) -> int:
+    if args.load_torque is not None and kind is not BedKind.REVOLUTE:
+        raise ExperimentConfigError(f"--load-torque applies to the revolute bed, not {kind.value}; use --mass")
+    if args.mass is not None and kind is not BedKind.BELLOWS:
+        raise ExperimentConfigError(f"--mass applies to the bellows bed, not {kind.value}")
     params = args.params or default_params_file(kind)
     if not params.is_file():
         raise ExperimentConfigError(f"parameter file {params} does not exist; write it with "
@@ -157,7 +164,7 @@ def write_calibration(path: Path, kind: BedKind, seed: int, data: SweepData, che
         nodes[node] = nodes.get(node, {}) | values
     header = (f"softinduct simulate {kind.value} --calibrate-to (seed {seed}): fitted on the simulated "
               f"calibration sweep, verified on the verification sweep (seed {seed + 1}).\n"
-              + "\n".join(f"verification {k}: {v:.6g}" for k, v in scores.items()))
+              + "\n".join(f"verification {k}: {v:.6g}" for k, v in scores.items()) + "\n" + _GAINS_NOTE[kind])
     write_parameters(path, nodes, header)
     return {"bed": kind.value, "params": str(path), "samples": int(data.time_s.size),
             **{f"fit_{k}": v for k, v in (calibration.scores or {}).items()},

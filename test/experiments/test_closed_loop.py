@@ -1,0 +1,101 @@
+"""Closed-loop protocols in-process: the chain runs and tracks, and the seed's comparisons hold.
+
+Shortened protocols (a few 4 s steps, 8 s for the slower continuum loop, after 3 s of settling) on the calibrations in
+``config/experiments/``. Bounds: the seed's steady-state means are 1.73 deg (revolute, SD 0.69),
+1.25 deg (continuum, SD 0.63) and 2.98 deg (bellows 0 kg, SD 1.46); a 2 s steady window after a
+2 s transient is shorter than the seed's 5 s one, so the bounds allow the seed's mean plus about
+two of its SDs.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from softinduct_ros.cli.simulate import default_params_file
+from softinduct_ros.experiments.beds import FeedbackKind, LoopMode
+from softinduct_ros.experiments.calibrate_bed import BedCalibration, read_parameters
+from softinduct_ros.experiments.closed_loop import ExperimentConfig, ExperimentResult, reference_for, run_experiment
+from softinduct_ros.experiments.errors import ExperimentConfigError
+from softinduct_ros.sim.protocols import BedKind
+
+
+@cache
+def _calibration(kind: BedKind) -> BedCalibration:
+    return read_parameters(default_params_file(kind), kind)
+
+
+@cache
+def _trial(mode: LoopMode, feedback: FeedbackKind = FeedbackKind.ESTIMATE, steps: int = 2,
+           step_duration_s: float = 4.0) -> ExperimentResult:
+    config = ExperimentConfig(mode, feedback, steps=steps, step_duration_s=step_duration_s, settle_s=3.0)
+    return run_experiment(config, _calibration(mode.bed))
+
+
+def _steady_deg(result: ExperimentResult) -> float:
+    return math.degrees(result.report.steady_mean_rad)
+
+
+def test_revolute_smart_braid_loop_tracks_the_steps() -> None:
+    result = _trial(LoopMode.REVOLUTE_PID)
+    assert len(result.report.steps) == 2
+    assert _steady_deg(result) < 1.73 + 2 * 0.69
+    assert result.extras["max_valve_pressure_pa"] <= 0.31e6
+
+
+def test_encoder_feedback_tracks_at_least_as_well_as_the_smart_braids() -> None:
+    encoder = _steady_deg(_trial(LoopMode.REVOLUTE_PID, FeedbackKind.GROUND_TRUTH))
+    assert encoder <= _steady_deg(_trial(LoopMode.REVOLUTE_PID))
+
+
+@pytest.mark.slow
+def test_joint_controller_holds_the_preload_where_independent_pids_drift() -> None:
+    pid, joint = _trial(LoopMode.REVOLUTE_PID, steps=3), _trial(LoopMode.REVOLUTE_JOINT, steps=3)
+    assert joint.extras["steady_preload_abs_error_n"] < 2.0
+    assert pid.extras["steady_preload_abs_error_n"] > 2.0 * joint.extras["steady_preload_abs_error_n"]
+    assert _steady_deg(joint) < 1.73 + 2 * 0.69
+
+
+def test_continuum_feedback_beats_feedforward() -> None:
+    feedback = _steady_deg(_trial(LoopMode.CONTINUUM_RATE, step_duration_s=8.0))
+    assert feedback < 1.25 + 2 * 0.63
+    assert _steady_deg(_trial(LoopMode.CONTINUUM_FEEDFORWARD, step_duration_s=8.0)) > 2.0 * feedback
+
+
+def test_bellows_loop_tracks_the_orientation_steps() -> None:
+    result = _trial(LoopMode.BELLOWS_RATE)
+    assert _steady_deg(result) < 2.98 + 2 * 1.46
+    assert result.extras["max_valve_pressure_pa"] <= 0.41e6
+
+
+@pytest.mark.parametrize("kind", list(BedKind))
+def test_reference_is_named_after_the_measured_truth_and_truncated(kind: BedKind) -> None:
+    mode = {BedKind.REVOLUTE: LoopMode.REVOLUTE_PID, BedKind.CONTINUUM: LoopMode.CONTINUUM_RATE,
+            BedKind.BELLOWS: LoopMode.BELLOWS_RATE}[kind]
+    reference = reference_for(ExperimentConfig(mode, steps=25, step_duration_s=2.0))
+    assert len(reference.values) == 25 and reference.total_duration_s == pytest.approx(50.0)
+    assert reference.names == (("u_imu", "v_imu") if kind is BedKind.BELLOWS else ("alpha",))
+    assert np.all(np.abs(np.degrees(reference.values)) <= 60.0 + 1e-9)
+
+
+def test_the_default_protocol_is_the_seeds() -> None:
+    assert len(reference_for(ExperimentConfig(LoopMode.REVOLUTE_PID)).values) == 21
+    bellows_9kg = reference_for(ExperimentConfig(LoopMode.BELLOWS_RATE, end_mass_kg=9.0))
+    assert len(bellows_9kg.values) == 10 and np.max(np.degrees(bellows_9kg.values)) == pytest.approx(25.0)
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    ({"steps": 0}, "steps = 0"), ({"end_mass_kg": 12.0}, "end_mass_kg"), ({"step_duration_s": 0.001}, "step_duration_s"),
+    ({"load_torque_n_m": math.nan}, "load_torque_n_m"),
+])
+def test_invalid_trial_options_are_refused(change: dict[str, float], match: str) -> None:
+    with pytest.raises(ExperimentConfigError, match=match):
+        ExperimentConfig(LoopMode.REVOLUTE_PID, **change)  # type: ignore[arg-type]
+
+
+def test_a_calibration_of_another_bed_is_refused() -> None:
+    with pytest.raises(ExperimentConfigError, match="continuum calibration cannot run"):
+        run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1), _calibration(BedKind.CONTINUUM))
