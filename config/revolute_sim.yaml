@@ -26,9 +26,11 @@ controller:
 pneumatics:
   ros__parameters:
     backend: sim
+    publish_on_setpoint: true       # no sampling delay between controller and valves (docs/performance.md)
     max_pressure_pa: [310000.0, 310000.0]   # seed §5.2.3: system pressure limited to 0.31 MPa [Pa]
 reference:
   ros__parameters:
     sequence: revolute_protocol     # 21 pseudo-random steps in +-30 deg, 10 s each
     joint_names: [alpha]
-    start_delay_s: 3.0              # let the loop settle before the first step [s]
+    wait_for_subscribers: 2         # start once the controller and the recorder listen
+    start_delay_s: 3.0              # then let the loop settle before the first step [s]
