@@ -122,6 +122,7 @@ class JointOutput(NamedTuple):
 
 
 _NAN2 = (math.nan, math.nan)
+_MAX_ANGLE_RAD = math.pi  # largest plausible joint or actuator angle (see JointEstimator._redundant)
 
 
 class _Rates:
@@ -191,7 +192,9 @@ class JointEstimator:
         else:
             estimate = angle_from_lengths(self.config.spine, x)
             extra = {}
-        angles = estimate.actuator_angle_rad
+        # No joint here turns beyond +-pi (the revolute stroke, 57 mm on r = 25.4 mm, is +-2.2 rad):
+        # a larger angle comes from a faulty input (e.g. a "valid" 1e300 m length) -> invalid, not wrong.
+        angles = np.where(np.abs(estimate.actuator_angle_rad) <= _MAX_ANGLE_RAD, estimate.actuator_angle_rad, np.nan)
         healthy = np.isfinite(angles)
         message = ""
         if self._monitor is not None:

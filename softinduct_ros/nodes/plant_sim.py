@@ -139,12 +139,9 @@ class PlantSimNode(SoftinductNode):
 
     def _on_command(self, msg: PressureArray) -> None:
         values = list(msg.pressure_pa)
-        if list(msg.names) == self._names or (not msg.names and len(values) == len(self._names)):
-            self._command = np.array(values, dtype=float)
-            self._command_wall_s = time.monotonic()
-            return
-        lookup = dict(zip(msg.names, values, strict=False))
-        if not set(self._names) <= set(lookup):
+        names = list(msg.names) or (self._names if len(values) == len(self._names) else [])
+        lookup = dict(zip(names, values)) if len(names) == len(values) else {}
+        if not set(self._names) <= set(lookup):  # wrong length or names: keep the last command
             self._stats["bad_commands"] += 1
             return
         self._command = np.array([lookup[n] for n in self._names], dtype=float)

@@ -6,12 +6,14 @@ publishes the CDR bytes as they are (``publisher.publish(bytes)``). Publishers u
 bag recorded as offered. The node's services and the optional ``/clock`` timer run in the
 executor thread; they share only the :class:`PlaybackClock` and a few events with the player
 thread. When the selection has been played (and ``loop`` is off) the node ends the process with
-exit status 0.
+exit status 0; a bag found damaged during playback (a chunk failing its CRC or decompression)
+ends it with one ``ERROR:`` line and exit status 1.
 """
 
 from __future__ import annotations
 
 import itertools
+import sys
 import threading
 import time
 from collections import deque
@@ -25,7 +27,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from softinduct_ros.bags.reader import BagMessage, BagReader
-from softinduct_ros.errors import ConfigurationError
+from softinduct_ros.errors import ConfigurationError, SoftinductError
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
@@ -192,6 +194,13 @@ class PlayerNode(SoftinductNode):
 
     # ------------------------------------------------------------------ player thread
     def _run(self) -> None:
+        try:
+            self._play_all()
+        except SoftinductError as err:  # BagReadError: damage found only when the chunk is read
+            print(f"ERROR: {err}", file=sys.stderr, flush=True)
+            self.request_stop(1)
+
+    def _play_all(self) -> None:
         if self._stop.wait(self.params["delay_s"]):
             return
         paused: bool | None = self.params["start_paused"]

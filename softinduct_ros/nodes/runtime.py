@@ -9,6 +9,7 @@ destroys the nodes and shuts rclpy down.
 
 from __future__ import annotations
 
+import re
 import signal
 import sys
 import threading
@@ -20,9 +21,14 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+try:  # the pybind module's name is not public API; fall back to any RuntimeError
+    from rclpy._rclpy_pybind11 import RCLError
+except ImportError:  # pragma: no cover - other rclpy builds
+    RCLError = RuntimeError
+
 from softinduct_ros.errors import SoftinductError
 
-__all__ = ["NodeFactory", "StopRequest", "main_for", "run_nodes"]
+__all__ = ["NodeFactory", "StopRequest", "main_for", "params_files", "run_nodes"]
 
 NodeFactory = Callable[[], Node]
 
@@ -67,6 +73,21 @@ def _close_node(node: Node) -> None:
     node.destroy_node()
 
 
+def params_files(args: Sequence[str]) -> list[str]:
+    """The ``--params-file`` paths of a command line, in order."""
+    return [args[i + 1] for i, arg in enumerate(args[:-1]) if arg == "--params-file"]
+
+
+def _init_error(err: Exception) -> str:
+    """rcl's init failure (e.g. a malformed params file) as one line without source locations."""
+    return re.sub(r",? at /[^\s,]+", "", str(err).splitlines()[0] if str(err) else repr(err))
+
+
+def _config_error(err: SoftinductError, args: Sequence[str]) -> str:
+    files = params_files(args)
+    return f"{err} (parameter files: {', '.join(files)})" if files else str(err)
+
+
 def run_nodes(
     factories: Sequence[NodeFactory],
     args: Sequence[str] | None = None,
@@ -82,12 +103,17 @@ def run_nodes(
         executor_factory: the executor to spin the nodes with.
 
     Returns:
-        The process exit status: 0 on a clean stop, 2 when a node refused its configuration
-        (the reason is printed as one ``ERROR:`` line), or the code a node asked for.
+        The process exit status: 0 on a clean stop, 2 when rcl refused the command line (a
+        malformed or missing ``--params-file``) or a node refused its configuration (the reason
+        and the parameter files are printed as one ``ERROR:`` line), or the code a node asked for.
     """
     stop = StopRequest()
-    rclpy.init(args=list(sys.argv if args is None else args),
-               signal_handler_options=SignalHandlerOptions.NO)
+    argv = list(sys.argv if args is None else args)
+    try:
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as err:
+        print(f"ERROR: {_init_error(err)}", file=sys.stderr)
+        return 2
     _install_signal_handlers(stop)
     nodes: list[Node] = []
     try:
@@ -102,7 +128,7 @@ def run_nodes(
         while not stop.requested and rclpy.ok():
             executor.spin_once(timeout_sec=_WAIT_PERIOD_S)
     except SoftinductError as err:
-        print(f"ERROR: {err}", file=sys.stderr)
+        print(f"ERROR: {_config_error(err, argv)}", file=sys.stderr)
         stop.request(2)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

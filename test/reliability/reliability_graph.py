@@ -1,0 +1,104 @@
+"""The revolute simulation graph as real processes, plus a monitor whose log the tests read."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+from ros_testing import PYTHON, REPO, ProcessGroup, executable, wait_for
+
+__all__ = ["GRAPH", "OVERRIDES", "Graph", "Monitor", "now_s", "safe_after", "start_node"]
+
+CONFIG = REPO / "config"
+MONITOR = str(Path(__file__).with_name("reliability_monitor.py"))
+#: Nodes of the closed loop, started in this order (plant first: the reader is fed by it).
+GRAPH = ("plant_sim", "ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics",
+         "reference")
+#: Per-node overrides of the fault tests: a stale estimate silences the controller (so the
+#: pneumatics watchdog is what acts), venting takes one cycle, diagnostics come often.
+OVERRIDES: dict[str, tuple[str, ...]] = {
+    "controller": ("on_stale:=silence", "diagnostics_period_s:=0.2"),
+    # The seed-default calibration does not match the simulated braids: the two muscles'
+    # angles disagree, which the redundancy check flags; the safety chain is what is tested here.
+    "joint_estimator": ("fault_detection:=false",),
+    "pneumatics": ("slew_rate_pa_per_s:=1.0e9", "diagnostics_period_s:=0.1"),
+    "reference": ("start_delay_s:=0.0", "step_duration_s:=2.0", "repeat:=100"),
+}
+
+
+def start_node(processes: ProcessGroup, name: str, *params: str, log_name: str = "",
+               overrides: Mapping[str, tuple[str, ...]] = OVERRIDES) -> subprocess.Popen[bytes]:
+    """Start ``name`` with config/<name>.yaml, config/revolute_sim.yaml and ``-p`` overrides."""
+    args = [executable(name), "--ros-args", "--params-file", str(CONFIG / f"{name}.yaml"),
+            "--params-file", str(CONFIG / "revolute_sim.yaml")]
+    for param in (*overrides.get(name, ()), *params):
+        args += ["-p", param]
+    return processes.start(args, log_name or name)
+
+
+class Monitor:
+    """The monitor process and its parsed JSON lines (re-read on each access)."""
+
+    def __init__(self, processes: ProcessGroup, *options: str) -> None:
+        self._processes = processes
+        self.proc = processes.start([PYTHON, MONITOR, *options], "monitor")
+
+    def records(self, topic: str, since_s: float = 0.0) -> list[dict]:
+        """Records of ``topic`` received at or after monotonic time ``since_s``."""
+        out = []
+        for line in self._processes.log(self.proc).splitlines():
+            if line.startswith("{"):
+                try:
+                    record = json.loads(line)
+                except json.JSONDecodeError:  # a line still being written
+                    continue
+                if record["topic"] == topic and record["t"] >= since_s:
+                    out.append(record)
+        return out
+
+    def diagnostics(self, name: str, since_s: float = 0.0) -> list[dict]:
+        """``/diagnostics`` statuses called ``name`` since ``since_s``."""
+        return [r for r in self.records("/diagnostics", since_s) if r["name"] == name]
+
+    def wait(self, condition: Callable[[], bool], timeout_s: float) -> bool:
+        return wait_for(condition, timeout_s, interval_s=0.1)
+
+
+class Graph:
+    """The closed-loop graph: one process per node, restartable by name."""
+
+    def __init__(self, processes: ProcessGroup, nodes: Sequence[str] = GRAPH,
+                 overrides: Mapping[str, tuple[str, ...]] = OVERRIDES) -> None:
+        self.processes = processes
+        self.overrides = overrides
+        self.procs: dict[str, subprocess.Popen[bytes]] = {}
+        self.starts = 0
+        for name in nodes:
+            self.start(name)
+
+    def start(self, name: str) -> subprocess.Popen[bytes]:
+        self.starts += 1
+        self.procs[name] = start_node(self.processes, name, log_name=f"{name}-{self.starts}",
+                                      overrides=self.overrides)
+        return self.procs[name]
+
+    def running(self) -> list[str]:
+        return sorted(name for name, proc in self.procs.items() if proc.poll() is None)
+
+    def logs(self) -> str:
+        return "\n".join(f"--- {n}\n{self.processes.log(p)[-2000:]}" for n, p in self.procs.items())
+
+
+def safe_after(monitor: Monitor, since_s: float, safe_pa: float = 0.0) -> float | None:
+    """Monotonic time of the first all-``safe_pa`` /valve_command after ``since_s`` (None: none)."""
+    for record in monitor.records("/valve_command", since_s):
+        if all(p == safe_pa for p in record["p"]):
+            return float(record["t"])
+    return None
+
+
+def now_s() -> float:
+    return time.monotonic()

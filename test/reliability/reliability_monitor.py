@@ -1,0 +1,61 @@
+"""Watches a running graph and prints one JSON line per message until killed (reliability tests).
+
+Usage: reliability_monitor.py [--inductance]
+
+Lines: ``{"topic": "/pressure_setpoint"|"/valve_command", "t": monotonic_s, "p": [Pa, ...]}`` and
+``{"topic": "/diagnostics", "t": ..., "name": status name, "level": int, "message": str}``.
+With ``--inductance`` also ``{"topic": "/inductance", "t": ..., "seq": sequence}`` (sensor QoS).
+``t`` is ``time.monotonic()``, the same clock as the test process (CLOCK_MONOTONIC is system-wide).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+from softinduct_msgs.msg import InductanceArray, PressureArray
+
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def emit(record: dict) -> None:
+    print(json.dumps(record), flush=True)
+
+
+def pressure_callback(topic: str):
+    def callback(msg: PressureArray) -> None:
+        emit({"topic": topic, "t": time.monotonic(), "p": list(msg.pressure_pa)})
+    return callback
+
+
+def on_diagnostics(msg: DiagnosticArray) -> None:
+    now = time.monotonic()
+    for status in msg.status:
+        emit({"topic": "/diagnostics", "t": now, "name": status.name, "level": status.level[0],
+              "message": status.message, "values": {kv.key: kv.value for kv in status.values}})
+
+
+def main() -> None:
+    rclpy.init()
+    node = rclpy.create_node("reliability_monitor")
+    for topic in ("/pressure_setpoint", "/valve_command"):
+        node.create_subscription(PressureArray, topic, pressure_callback(topic), RELIABLE)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, RELIABLE)
+    if "--inductance" in sys.argv[1:]:
+        node.create_subscription(InductanceArray, "/inductance", lambda msg: emit(
+            {"topic": "/inductance", "t": time.monotonic(), "seq": msg.sequence}), qos_profile_sensor_data)
+    emit({"topic": "ready", "t": time.monotonic()})
+    try:
+        rclpy.spin(node)
+    except KeyboardInterrupt:
+        pass
+    rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
