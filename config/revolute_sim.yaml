@@ -32,5 +32,5 @@ reference:
   ros__parameters:
     sequence: revolute_protocol     # 21 pseudo-random steps in +-30 deg, 10 s each
     joint_names: [alpha]
-    wait_for_subscribers: 2         # start once the controller and the recorder listen
+    wait_for_subscribers: 1         # start once the controller listens (the recorder subscribes within its 0.5 s discovery)
     start_delay_s: 3.0              # then let the loop settle before the first step [s]

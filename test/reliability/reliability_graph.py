@@ -25,7 +25,7 @@ OVERRIDES: dict[str, tuple[str, ...]] = {
     # angles disagree, which the redundancy check flags; the safety chain is what is tested here.
     "joint_estimator": ("fault_detection:=false",),
     "pneumatics": ("slew_rate_pa_per_s:=1.0e9", "diagnostics_period_s:=0.1"),
-    "reference": ("start_delay_s:=0.0", "step_duration_s:=2.0", "repeat:=100"),
+    "reference": ("start_delay_s:=0.0", "wait_for_subscribers:=0", "step_duration_s:=2.0", "repeat:=100"),
 }
 
 

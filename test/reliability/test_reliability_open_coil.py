@@ -31,7 +31,7 @@ def test_open_coil_and_out_of_range_frequency_make_the_controller_vent(processes
              start_node(processes, "controller", "on_stale:=fallback", "invalid_input:=vent"),
              start_node(processes, "reference")]
     assert wait_for(lambda: all("[INFO]" in processes.log(n) for n in nodes), 60), [processes.log(n) for n in nodes]
-    messages = probe_messages(processes, 3.0, *TOPICS)
+    messages = probe_messages(processes, 6.0, *TOPICS)
     lengths = [m["msg"] for m in messages if m["topic"] == "/actuator_lengths"]
     estimates = [m["msg"] for m in messages if m["topic"] == "/joint_estimate"]
     setpoints = [m["msg"]["pressure_pa"] for m in messages if m["topic"] == "/pressure_setpoint"]
