@@ -9,14 +9,18 @@ plant_sim:
 ldc1614_reader:
   ros__parameters:
     backend: sim                    # fed by plant_sim's /sim/coil_inductance
-    sample_rate_hz: 500.0           # per-process deployment on 2 cores; the seed sensed at 1 kHz [Hz]
+    sample_rate_hz: 1000.0          # the seed sensed at 1 kHz [Hz]
     inductance_min_h: [3.0e-6, 3.0e-6]   # simulated braids: 3.5-6.9 uH over the stroke [H]
     inductance_max_h: [8.0e-6, 8.0e-6]
 joint_estimator:
   ros__parameters:
     mode: revolute
     joint_names: [alpha]
-    sample_rate_hz: 500.0
+    sample_rate_hz: 1000.0
+    # Off here as in the in-process chain: with vented muscles the cables are slack, the two
+    # per-muscle angles disagree by ~130 deg, both get flagged, the controller holds 0 Pa and the
+    # loop never starts (seen in the graph). The check needs a pressure gate before it is on here.
+    fault_detection: false
 controller:
   ros__parameters:
     mode: revolute_pid              # the seed's scheme (Eqs 5.6-5.8); revolute_joint: joint-level
