@@ -1,7 +1,8 @@
 """softinduct: closed-loop control of soft pneumatic robots from inductance sensors (ROS 2).
 
-Layout: pure cores (``ldc1614``, ``models``, ``sim``, ``estimation``, ``control``, ``bags``) never
-import rclpy; ``nodes`` holds the thin rclpy shells and ``cli`` the ``softinduct`` command.
+Layout: the pure cores (``ldc1614``, ``models``, ``sim``, ``estimation``, ``control``, ``bags``,
+``experiments``) never use rclpy; ``nodes`` holds the thin rclpy shells and ``cli`` the
+``softinduct`` command.
 """
 
 __all__ = ["__version__"]
