@@ -12,18 +12,13 @@ import ctypes
 import errno
 import fcntl
 import os
-import struct
 from collections.abc import Callable
 
 import pytest
 import smbus2.smbus2 as smbus2_module
+from i2c_rdwr import I2C_FUNCS, I2C_RDWR, rdwr_messages
 
-I2C_FUNCS = 0x0705
-I2C_RDWR = 0x0707
-I2C_M_RD = 0x0001
 FAKE_FD = 91
-_MSG = struct.Struct("@HHHP")
-_RDWR = struct.Struct("@PI")
 
 Responder = Callable[[bytes, int], bytes]
 
@@ -59,16 +54,13 @@ class FakeI2cKernel:
     def _rdwr(self, arg: object) -> None:
         if self.fail_errno is not None:
             raise OSError(self.fail_errno, os.strerror(self.fail_errno))
-        raw = ctypes.string_at(ctypes.addressof(arg), ctypes.sizeof(arg))  # type: ignore[arg-type]
-        msgs_ptr, nmsgs = _RDWR.unpack_from(raw)
         transaction, written = [], b""
-        for i in range(nmsgs):
-            addr, flags, length, buf = _MSG.unpack(ctypes.string_at(msgs_ptr + i * _MSG.size, _MSG.size))
-            if flags & I2C_M_RD:
-                ctypes.memmove(buf, self.respond(written, length), length)
+        for msg in rdwr_messages(arg):
+            if msg.is_read:
+                ctypes.memmove(msg.buf, self.respond(written, msg.length), msg.length)
             else:
-                written = ctypes.string_at(buf, length)
-            transaction.append((addr, flags, ctypes.string_at(buf, length)))
+                written = msg.data()
+            transaction.append((msg.addr, msg.flags, msg.data()))
         self.transactions.append(transaction)
 
 

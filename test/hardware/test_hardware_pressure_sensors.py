@@ -6,7 +6,8 @@ import errno
 
 import numpy as np
 import pytest
-from hardware_i2c_fake import I2C_M_RD, FakeI2cKernel, install
+from hardware_i2c_fake import FakeI2cKernel, install
+from i2c_rdwr import I2C_M_RD
 
 from softinduct_ros.hardware.errors import HardwareConfigError, HardwareError
 from softinduct_ros.hardware.pressure_sensors import (

@@ -11,10 +11,10 @@ import ctypes
 import errno
 import fcntl
 import os
-import struct
 
 import pytest
 import smbus2.smbus2 as smbus2_module
+from i2c_rdwr import I2C_FUNCS, I2C_M_RD, I2C_RDWR, rdwr_messages
 from ldc_testkit import FOUR_CHANNELS, four_channel_config
 
 from softinduct_ros.ldc1614.driver import Ldc1614
@@ -23,13 +23,8 @@ from softinduct_ros.ldc1614.errors import BusError
 from softinduct_ros.ldc1614.registers import Register
 from softinduct_ros.ldc1614.smbus_bus import I2C_RETRIES, I2C_TIMEOUT, SMBusI2CBus
 
-I2C_FUNCS = 0x0705
-I2C_RDWR = 0x0707
-I2C_M_RD = 0x0001
 I2C_FUNC_I2C = 0x00000001
 FAKE_FD = 77
-_MSG = struct.Struct("@HHHP")  # struct i2c_msg, native alignment
-_RDWR = struct.Struct("@PI")  # struct i2c_rdwr_ioctl_data
 
 
 class FakeKernel:
@@ -66,23 +61,19 @@ class FakeKernel:
     def _rdwr(self, arg: object) -> None:
         if self.fail_errno is not None:
             raise OSError(self.fail_errno, os.strerror(self.fail_errno))
-        raw = ctypes.string_at(ctypes.addressof(arg), ctypes.sizeof(arg))  # type: ignore[arg-type]
-        msgs_ptr, nmsgs = _RDWR.unpack_from(raw)
         transaction = []
         pointer = None
-        for i in range(nmsgs):
-            addr, flags, length, buf = _MSG.unpack(ctypes.string_at(msgs_ptr + i * _MSG.size, _MSG.size))
-            assert addr == self.device.address
-            if flags & I2C_M_RD:
+        for msg in rdwr_messages(arg):
+            assert msg.addr == self.device.address
+            if msg.is_read:
                 value = self.device.read_register(pointer)
-                ctypes.memmove(buf, bytes([value >> 8, value & 0xFF]), length)
-                transaction.append((addr, flags, ctypes.string_at(buf, length)))
+                ctypes.memmove(msg.buf, bytes([value >> 8, value & 0xFF]), msg.length)
             else:
-                data = ctypes.string_at(buf, length)
+                data = msg.data()
                 pointer = data[0]
-                if length == 3:
+                if msg.length == 3:
                     self.device.write_register(data[0], (data[1] << 8) | data[2])
-                transaction.append((addr, flags, data))
+            transaction.append((msg.addr, msg.flags, msg.data()))
         self.transactions.append(transaction)
 
 
