@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, special
 
 from softinduct_ros.models.errors import ModelError
+from softinduct_ros.models.filaments import MU0_H_PER_M
 
 __all__ = [
     "DEFAULT_N_NODES",
@@ -57,8 +58,6 @@ __all__ = [
     "mutual_inductance_neumann",
 ]
 
-MU0_H_PER_M: float = 4e-7 * np.pi
-"""Permeability of non-magnetic surroundings used by the seed (Eq 6.5), H/m."""
 
 DEFAULT_N_NODES: int = 32
 """Trapezoid nodes per loop pair of the fast path (~1e-15 relative for nearly coaxial coils)."""
