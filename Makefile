@@ -1,5 +1,5 @@
 # softinduct: the two commands a user needs are `make run` and `make test`; both bootstrap.
-.PHONY: setup test test-fast run bench lint clean
+.PHONY: setup test test-timing test-fast run bench lint clean
 
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -9,6 +9,9 @@ setup:
 
 test: setup
 	$(PY) -m pytest
+
+test-timing: setup
+	$(PY) -m pytest -m timing
 
 test-fast: setup
 	$(PY) -m pytest -m "not slow"

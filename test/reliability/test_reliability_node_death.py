@@ -47,6 +47,7 @@ def _kill_and_measure(graph: Graph, monitor: Monitor, victim: str) -> dict:
             "silent_after_kill_s": last_s - killed_s}
 
 
+@pytest.mark.timing
 def test_killing_each_chain_node_vents_within_the_watchdog_and_restart_resumes(processes: ProcessGroup) -> None:
     monitor = Monitor(processes)
     graph = Graph(processes)
