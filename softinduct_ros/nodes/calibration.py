@@ -94,8 +94,13 @@ class CalibrationNode(SoftinductNode):
         for name in self._calibration.actuator_names:
             counts = {flag.name.lower(): self._counts[(name, flag)] for flag in LengthStatus if flag}
             bad = sum(counts.values())
-            level = Level.WARN if bad else Level.OK
-            message = "ok" if not bad else "invalid lengths: " + ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+            level = Level.WARN if bad or not self._scans else Level.OK
+            if not self._scans:
+                message = "no inductance scans received since the last report"
+            elif bad:
+                message = "invalid lengths: " + ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+            else:
+                message = "ok"
             if counts["missing_channel"]:
                 message += f" (scan channels: {self._last_channels})"
             statuses.append(self.status(name, level, message, scans=self._scans, **counts))

@@ -18,8 +18,9 @@ from softinduct_ros.errors import ConfigurationError
 from softinduct_ros.nodes.calibration import CalibrationNode
 
 
-def _exchange(context: Context, scan: InductanceArray, overrides: list[Parameter] | None = None
+def _exchange(context: Context, scan: InductanceArray | None, overrides: list[Parameter] | None = None
               ) -> tuple[list[ActuatorLengthArray], list[DiagnosticArray]]:
+    """Spin the node (publishing ``scan`` unless None) until 3 lengths and a diagnostics report arrive."""
     node = CalibrationNode(context=context, parameter_overrides=overrides or [
         Parameter("diagnostics_period_s", value=0.1)])
     probe = rclpy.create_node("calibration_probe", context=context)
@@ -31,10 +32,12 @@ def _exchange(context: Context, scan: InductanceArray, overrides: list[Parameter
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(probe)
+    wanted_lengths = 3 if scan is not None else 0
     deadline = time.monotonic() + 20.0
     try:
-        while time.monotonic() < deadline and (len(lengths) < 3 or not diagnostics):
-            pub.publish(scan)
+        while time.monotonic() < deadline and (len(lengths) < wanted_lengths or not diagnostics):
+            if scan is not None:
+                pub.publish(scan)
             executor.spin_once(timeout_sec=0.05)
     finally:
         executor.shutdown()
@@ -75,3 +78,10 @@ def test_mismatched_channel_names_are_invalid(ros_context: Context) -> None:
 def test_inconsistent_calibration_parameters_are_refused(ros_context: Context) -> None:
     with pytest.raises(ConfigurationError, match="slope_m_per_h has 1 entries"):
         CalibrationNode(context=ros_context, parameter_overrides=[Parameter("slope_m_per_h", value=[1.0])])
+
+
+def test_a_period_without_scans_is_warned_not_reported_ok(ros_context: Context) -> None:
+    lengths, diagnostics = _exchange(ros_context, None)
+    statuses = [s for array in diagnostics for s in array.status]
+    assert not lengths
+    assert statuses and all(s.level == bytes([1]) and "no inductance scans" in s.message for s in statuses)

@@ -24,6 +24,10 @@ def _statuses(messages: list[dict], name: str) -> list[dict]:
     return [s for m in messages if m["topic"] == "/diagnostics" for s in m["msg"]["status"] if s["name"] == name]
 
 
+def _value(status: dict, key: str) -> str | None:
+    return next((kv["value"] for kv in status["values"] if kv["key"] == key), None)
+
+
 def test_open_coil_and_out_of_range_frequency_make_the_controller_vent(processes: ProcessGroup) -> None:
     nodes = [start_node(processes, "ldc1614_reader", "sim_inductance_h:=[0.0, 1.0e-9]"),
              start_node(processes, "calibration"),
@@ -42,7 +46,7 @@ def test_open_coil_and_out_of_range_frequency_make_the_controller_vent(processes
     assert reader and all(s["level"][0] >= 1 for s in reader), reader[:2]
     assert any("open coil" in s["message"] for s in reader)
     assert any("muscle_2: over-range" in s["message"] for s in reader)
-    calibration = _statuses(messages, "calibration: muscle_1")
+    calibration = [s for s in _statuses(messages, "calibration: muscle_1") if _value(s, "scans") != "0"]
     assert calibration and all(s["level"][0] == 1 and "sensor_error" in s["message"] for s in calibration)
     assert any(s["level"][0] == 1 for s in _statuses(messages, "controller: control"))
     assert all(n.poll() is None for n in nodes)
