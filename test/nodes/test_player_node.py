@@ -94,16 +94,29 @@ def test_playback_qos_follows_recorded_profile() -> None:
 # ---------------------------------------------------------------------- real processes
 
 
-@pytest.mark.ros
-def test_rate_two_plays_in_half_the_bag_duration(processes: ProcessGroup, peer: Peer,
-                                                 sample: tuple[Path, dict[str, int]]) -> None:
+def _replay_span_s(processes: ProcessGroup, peer: Peer, sample: tuple[Path, dict[str, int]]) -> float:
+    """Arrival span of a ``rate: 2.0`` replay of the sample bag's /hdr, every frame checked in order."""
     bag, counts = sample
     peer.listen({"/hdr": Header})
     proc = _player(processes, peer, bag, "rate:=2.0", "topics:=['/hdr']")
     assert proc.returncode == 0, processes.log(proc)
     times = np.array([t for t, _ in peer.received["/hdr"]])
     assert _frames(peer, "/hdr") == list(range(counts["/hdr"]))
-    assert times[-1] - times[0] == pytest.approx(SAMPLE_SPAN_S / 2.0, rel=0.05)
+    return float(times[-1] - times[0])
+
+
+@pytest.mark.ros
+def test_rate_two_plays_in_about_half_the_bag_duration(processes: ProcessGroup, peer: Peer,
+                                                       sample: tuple[Path, dict[str, int]]) -> None:
+    # 25 %: arrival times at a listener on a loaded machine; the 5 % bound is the timing test below.
+    assert _replay_span_s(processes, peer, sample) == pytest.approx(SAMPLE_SPAN_S / 2.0, rel=0.25)
+
+
+@pytest.mark.ros
+@pytest.mark.timing
+def test_rate_two_plays_in_half_the_bag_duration_within_5_percent(processes: ProcessGroup, peer: Peer,
+                                                                  sample: tuple[Path, dict[str, int]]) -> None:
+    assert _replay_span_s(processes, peer, sample) == pytest.approx(SAMPLE_SPAN_S / 2.0, rel=0.05)
 
 
 @pytest.mark.ros
