@@ -1,6 +1,6 @@
 """Simulator figures: real-time factor per bed, continuum hysteresis, braid linearity.
 
-Run ``.venv/bin/python -m softinduct_ros.bench.sim`` (full: ~2 min) or ``--quick``. Prints a table and returns
+Run ``.venv/bin/python -m softinduct_ros.bench.sim`` (full: ~1.5 min; RTF best of 3 runs of 10 s) or ``--quick``. Prints a table and returns
 the figures as a dict. Targets (the issue): RTF >= 20 (revolute, continuum), >= 5 (bellows).
 Seed figures: continuum linear fit R^2 = 0.826 and 597 deg/MPa (Table 5.4); braid sensitivity
 7.4e-8 H/mm (Ch V, §5.4) and 6.81e-8 H/mm (Ch IV, Eq 4.2).
@@ -36,14 +36,18 @@ def _rtf(bed: PlantModel, command: np.ndarray, seconds: float) -> float:
     return seconds / (time.perf_counter() - start)
 
 
-def real_time_factors(seconds: float, tables: MuscleTables) -> dict[str, float]:
-    """Bed.step at 1 ms for ``seconds`` of simulated time, per bed."""
-    return {
-        "revolute": _rtf(RevoluteJoint(tables=tables), np.array([0.25e6, 0.15e6]), seconds),
-        "continuum": _rtf(ContinuumManipulator(tables=tables), np.array([0.12e6, 0.05e6]), seconds),
-        "bellows": _rtf(BellowsJoint(BellowsConfig(table_grid_points=16)), bellows_pressures_pa(0.03e6, 0.02e6),
-                        seconds),
+def real_time_factors(seconds: float, tables: MuscleTables, repeats: int = 1) -> dict[str, float]:
+    """Bed.step at 1 ms for ``seconds`` of simulated time, per bed: the best of ``repeats`` runs
+    (wall clock on one core; the best run is the least disturbed by other processes)."""
+    bellows_table = BellowsJoint(BellowsConfig(table_grid_points=16)).inductance_table
+    beds = {
+        "revolute": (lambda: RevoluteJoint(tables=tables), np.array([0.25e6, 0.15e6])),
+        "continuum": (lambda: ContinuumManipulator(tables=tables), np.array([0.12e6, 0.05e6])),
+        "bellows": (lambda: BellowsJoint(BellowsConfig(table_grid_points=16), inductance_table=bellows_table),
+                    bellows_pressures_pa(0.03e6, 0.02e6)),
     }
+    return {name: max(_rtf(build(), command, seconds) for _ in range(repeats))
+            for name, (build, command) in beds.items()}
 
 
 def continuum_hysteresis(tables: MuscleTables, duration_s: float | None) -> dict[str, float]:
@@ -80,12 +84,12 @@ def main(argv: Sequence[str] | None = None) -> dict[str, object]:
     parser.add_argument("--quick", action="store_true", help="0.5 s RTF runs, 20 s of the continuum protocol")
     args = parser.parse_args(list(argv) if argv is not None else [])
     tables = MuscleTables((SEED_MUSCLE_1, SEED_MUSCLE_2))
-    rtf = real_time_factors(0.5 if args.quick else 10.0, tables)
+    rtf = real_time_factors(0.5 if args.quick else 10.0, tables, 1 if args.quick else 3)
     hysteresis = continuum_hysteresis(tables, 20.0 if args.quick else None)
     braid = braid_linearity(tables)
     print(f"{'figure':<44}{'value':>14}{'seed/target':>14}{'ratio':>9}")
     for bed, value in rtf.items():
-        print(f"{'RTF ' + bed + ' (bed.step, 1 ms)':<44}{value:>14.2f}{TARGET_RTF[bed]:>14.1f}{value / TARGET_RTF[bed]:>9.2f}")
+        print(f"{'RTF ' + bed + ' (bed.step, 1 ms, best)':<44}{value:>14.2f}{TARGET_RTF[bed]:>14.1f}{value / TARGET_RTF[bed]:>9.2f}")
     rows = [("continuum linear-fit R^2", hysteresis["r_squared"], SEED_R_SQUARED),
             ("continuum slope (deg/MPa)", hysteresis["slope_deg_per_mpa"], SEED_SLOPE_DEG_PER_MPA),
             ("braid sensitivity Ch IV stroke (H/mm)", braid["ch4_stroke_sensitivity_h_per_mm"], SEED_SENSITIVITY_H_PER_MM),

@@ -3,6 +3,7 @@
 Scripted (open-loop) protocols::
 
     softinduct simulate continuum --protocol calibration --duration 60 --seed 3 --record bags/cal --json
+    softinduct simulate bellows --protocol lateral --json     # §6.4.2: three levelled ~14 mm offsets
 
 Closed loop (any closed-loop option selects it): the seed's step protocol through the same cores
 as the ROS graph (:mod:`softinduct_ros.experiments.closed_loop`), calibrated from a params file
@@ -16,8 +17,11 @@ as the ROS graph (:mod:`softinduct_ros.experiments.closed_loop`), calibrated fro
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from softinduct_ros.cli.output import emit
 from softinduct_ros.cli.report import summary as report_summary
@@ -34,12 +38,13 @@ from softinduct_ros.experiments.calibrate_bed import (
 )
 from softinduct_ros.experiments.closed_loop import ExperimentConfig, run_experiment
 from softinduct_ros.experiments.errors import ExperimentConfigError
+from softinduct_ros.models.bellows import SEED_JOINT
 from softinduct_ros.sim.errors import SimConfigError
-from softinduct_ros.sim.protocols import BedKind, ProtocolKind, schedule_for
+from softinduct_ros.sim.protocols import BedKind, ProtocolKind, lateral_levelled_times_s, operator_for, schedule_for
 from softinduct_ros.sim.recording import BagRecorder
-from softinduct_ros.sim.runner import RunOptions, build_bed, recording_config_for, run
+from softinduct_ros.sim.runner import RunOptions, Trace, build_bed, recording_config_for, run
 
-__all__ = ["default_params_file", "register", "write_calibration"]
+__all__ = ["default_params_file", "lateral_trials", "register", "write_calibration"]
 
 _GAINS_NOTE = {
     BedKind.REVOLUTE: "revolute gains are not set here: the loop uses Table 5.3 by feedback type (Smart Braid kp 18.15, "
@@ -61,7 +66,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("simulate", help="run a simulated test bed (revolute, continuum, bellows)")
     parser.add_argument("bed", choices=[k.value for k in BedKind], help="which test bed of the seed")
     parser.add_argument("--protocol", choices=[p.value for p in ProtocolKind], default=ProtocolKind.CALIBRATION.value,
-                        help="scripted valve-command sequence (default: calibration)")
+                        help="scripted valve-command sequence (default: calibration; lateral: the bellows "
+                             "joint's §6.4.2 string test with an operator levelling it by the IMU)")
     parser.add_argument("--duration", type=float, default=None, metavar="S",
                         help="simulated seconds of a scripted run (default: the whole protocol)")
     parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
@@ -104,13 +110,32 @@ def _scripted(args: argparse.Namespace, kind: BedKind) -> int:
     if args.record is not None:
         recorder = BagRecorder(args.record, bed, recording_config_for(kind), seed=args.seed)
     try:
-        result = run(bed, schedule, RunOptions(duration_s=args.duration), recorder=recorder)
+        result = run(bed, schedule, RunOptions(duration_s=args.duration), controller=operator_for(kind, protocol),
+                     recorder=recorder)
     finally:
         if recorder is not None:
             recorder.close()
     summary = {"bed": kind.value, "protocol": protocol.value, "seed": args.seed, **result.summary()}
+    if protocol is ProtocolKind.LATERAL:
+        summary["lateral_trials"] = lateral_trials(result.trace, SEED_JOINT.cable_length_m)
     emit(summary, args.json, title=f"simulate {kind.value} {protocol.value}")
     return 0
+
+
+def lateral_trials(trace: Trace, cable_length_m: float) -> list[dict[str, float]]:
+    """Per §6.4.2 trial reached in ``trace``: motion-capture x, IMU v and the x a constant-curvature
+    reading of the IMU predicts, ``h (1 - cos v) / v`` (the seed's IMU estimate), when levelled."""
+    names = trace.truth_names
+    x_index, v_index = names.index("x_mocap"), names.index("v_imu")
+    trials = []
+    for time_s in lateral_levelled_times_s():
+        if trace.time_s.size == 0 or trace.time_s[-1] < time_s:
+            break
+        row = trace.truth_position[int(np.searchsorted(trace.time_s, time_s))]
+        v = float(row[v_index])
+        imu_x = cable_length_m * (1.0 - math.cos(v)) / v if v != 0.0 else 0.0
+        trials.append({"time_s": time_s, "x_mocap_m": float(row[x_index]), "v_imu_rad": v, "imu_x_m": imu_x})
+    return trials
 
 
 def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_values: dict[str, Any]) -> ExperimentConfig:

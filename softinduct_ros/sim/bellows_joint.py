@@ -37,7 +37,7 @@ import numpy as np
 from softinduct_ros.models.bellows import SEED_JOINT, BellowsJointGeometry, JointInductanceTable, section_transform
 from softinduct_ros.sim.bed import PneumaticBed
 from softinduct_ros.sim.checks import require_in_range, require_non_negative, require_positive
-from softinduct_ros.sim.friction import play_friction
+from softinduct_ros.sim.friction import play_friction_scalar
 from softinduct_ros.sim.instruments import InstrumentConfig, SampledInstrument
 from softinduct_ros.sim.plant import Observation, SimStatus
 from softinduct_ros.sim.pneumatics import PneumaticConfig
@@ -72,9 +72,6 @@ SEED_BELLOWS_PNEUMATICS = PneumaticConfig(
 _GRAVITY_M_S2 = 9.81
 _FD_STEP_RAD = 1e-5
 _STOP_STIFFNESS_N_M_PER_RAD = 400.0
-#: Eq 6.3: bellows length changes per unit (v, u) of a section, divided by b.
-_BELLOWS_SIGNS = np.array([[-1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, -1.0]])
-_FD_OFFSETS = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]) * _FD_STEP_RAD
 
 
 def planar_chain(theta_b: np.ndarray, theta_a: np.ndarray, half_length_m: float, arm_length_m: float) -> np.ndarray:
@@ -104,6 +101,27 @@ def _arc_end(theta: np.ndarray, arc_m: float) -> tuple[np.ndarray, np.ndarray]:
     scale = arc_m / safe
     half_sine = np.sin(0.5 * theta)
     return 2.0 * scale * half_sine * half_sine, np.where(theta == 0.0, arc_m, scale * np.sin(theta))
+
+
+def _chain_point(theta_b: float, theta_a: float, half_length_m: float,
+                 arm_length_m: float) -> tuple[float, float, float, float, float, float]:
+    """Scalar :func:`planar_chain` (same operations, same result) for the per-step path."""
+    sin_b, sin_a = math.sin(theta_b), math.sin(theta_a)
+    lateral_b, axial_b = _arc_end_scalar(theta_b, sin_b, half_length_m)
+    lateral_a, axial_a = _arc_end_scalar(theta_a, sin_a, half_length_m)
+    cos_b = math.cos(theta_b)
+    plate_w = lateral_b + lateral_a * cos_b + axial_a * sin_b
+    plate_z = axial_b - lateral_a * sin_b + axial_a * cos_b
+    total = theta_a + theta_b
+    arm_w, arm_z = arm_length_m * math.sin(total), arm_length_m * math.cos(total)
+    return plate_w, plate_z, plate_w + 0.5 * arm_w, plate_z + 0.5 * arm_z, plate_w + arm_w, plate_z + arm_z
+
+
+def _arc_end_scalar(theta: float, sin_theta: float, arc_m: float) -> tuple[float, float]:
+    """Scalar :func:`_arc_end` given ``sin(theta)``."""
+    scale = arc_m / (1e-12 if abs(theta) < 1e-12 else theta)
+    half_sine = math.sin(0.5 * theta)
+    return 2.0 * scale * half_sine * half_sine, arc_m if theta == 0.0 else scale * sin_theta
 
 
 def imu_rotation_vector(rotation: np.ndarray) -> tuple[float, float]:
@@ -207,6 +225,7 @@ class BellowsJoint(PneumaticBed):
             config.geometry, n_grid=config.table_grid_points)
         self.truth_names = ("u_a", "v_a", "u_b", "v_b", "u_imu", "v_imu", "x_mocap", "y_mocap", "z_mocap")
         self._half_m = config.geometry.cable_length_m / 2.0
+        self._reference_stiffness_n_m_per_rad = config.reference_stiffness_n_m_per_rad
         self._limit_rad = min(t.half_range_rad for t in self.inductance_table.tables.values()) - 0.02
         self._imu = SampledInstrument(config.imu, 2)
         self._mocap = SampledInstrument(config.motion_capture, 3)
@@ -223,12 +242,27 @@ class BellowsJoint(PneumaticBed):
 
     def reset(self) -> None:
         """Vented bellows, straight joint, time 0. ``theta[plane, half]``: plane 0 = v, 1 = u; half 0 = b."""
-        self.theta_rad = np.zeros((2, 2))
-        self.rate_rad_s = np.zeros((2, 2))
-        self.friction_n_m = np.zeros((2, 2))
+        self._theta = [[0.0, 0.0], [0.0, 0.0]]
+        self._rate = [[0.0, 0.0], [0.0, 0.0]]
+        self._friction = [[0.0, 0.0], [0.0, 0.0]]
         self._reset_pneumatics()
         self._imu.reset()
         self._mocap.reset()
+
+    @property
+    def theta_rad(self) -> np.ndarray:
+        """Bends ``theta[plane, half]`` (rad; plane 0 = v, 1 = u; half 0 = b), a copy, ``(2, 2)``."""
+        return np.array(self._theta)
+
+    @property
+    def rate_rad_s(self) -> np.ndarray:
+        """Their rates (rad/s), a copy, ``(2, 2)``."""
+        return np.array(self._rate)
+
+    @property
+    def friction_n_m(self) -> np.ndarray:
+        """Friction moments per plane and half (N m), a copy, ``(2, 2)``."""
+        return np.array(self._friction)
 
     def set_load(self, *, end_mass_kg: float | None = None, lateral_force_n: float | None = None) -> None:
         """Change the end mass (kg) and/or the lateral force on the distal plate (N, towards +x)."""
@@ -237,68 +271,80 @@ class BellowsJoint(PneumaticBed):
         if lateral_force_n is not None:
             self.lateral_force_n = float(lateral_force_n)
         masses = (self.config.plate_mass_kg, self.config.arm_mass_kg, self.end_mass_kg)
-        self._point_masses = np.repeat(masses, 2)
+        self._point_masses = tuple(m for m in masses for _ in range(2))
 
     @property
     def pose(self) -> tuple[float, float, float, float]:
         """``(u_a, v_a, u_b, v_b)`` (rad)."""
-        (v_b, v_a), (u_b, u_a) = self.theta_rad
-        return float(u_a), float(v_a), float(u_b), float(v_b)
+        (v_b, v_a), (u_b, u_a) = self._theta
+        return u_a, v_a, u_b, v_b
 
-    def _bellows_lengths_m(self, theta: np.ndarray) -> np.ndarray:
-        """Eq 6.3 per half, shape (2 halves, 4 bellows), from ``theta[plane, half]``."""
-        return self._half_m + self.config.geometry.bellows_offset_m * (theta.T @ _BELLOWS_SIGNS)
+    def _plane_load(self, plane: int, theta_b: float, theta_a: float) -> tuple[float, ...]:
+        """Gravity + lateral-force moments and mass matrix of one bending plane (module docstring).
 
-    def _generalized_load(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Gravity + lateral-force moments ``(2 planes, 2 halves)`` and mass matrices ``(3, 2 planes)``.
+        Central differences (step ``_FD_STEP_RAD``) of the planar chain's potential and positions.
 
-        The mass matrices are returned as their entries ``(M_bb, M_ba, M_aa)`` per plane.
+        Returns:
+            ``(Q_b, Q_a, M_bb, M_ba, M_aa)`` (N m and kg m^2).
         """
-        cfg = self.config
-        points = theta[:, None, :] + _FD_OFFSETS[None, :, :]
-        chain = planar_chain(points[..., 0], points[..., 1], self._half_m, cfg.arm_length_m)
-        plate_z, centre_z, tip_z = chain[1], chain[3], chain[5]
-        potential = -_GRAVITY_M_S2 * (cfg.plate_mass_kg * plate_z + cfg.arm_mass_kg * centre_z + self.end_mass_kg * tip_z)
-        potential[0] -= self.lateral_force_n * chain[0, 0]
-        scale = 0.5 / _FD_STEP_RAD
-        force = -scale * np.stack([potential[:, 1] - potential[:, 2], potential[:, 3] - potential[:, 4]], axis=-1)
-        jac_b, jac_a = scale * (chain[:, :, 1] - chain[:, :, 2]), scale * (chain[:, :, 3] - chain[:, :, 4])
-        weights = self._point_masses[:, None]
+        cfg, d = self.config, _FD_STEP_RAD
+        points = [_chain_point(b, a, self._half_m, cfg.arm_length_m)
+                  for b, a in ((theta_b + d, theta_a), (theta_b - d, theta_a), (theta_b, theta_a + d),
+                               (theta_b, theta_a - d))]
+        lateral = self.lateral_force_n if plane == 0 else 0.0
+        potential = [-_GRAVITY_M_S2 * (cfg.plate_mass_kg * p[1] + cfg.arm_mass_kg * p[3] + self.end_mass_kg * p[5])
+                     - lateral * p[0] for p in points]
+        scale = 0.5 / d
+        jac_b = [scale * (x - y) for x, y in zip(points[0], points[1], strict=True)]
+        jac_a = [scale * (x - y) for x, y in zip(points[2], points[3], strict=True)]
         rotary = cfg.arm_mass_kg * cfg.arm_length_m**2 / 12.0
-        mass = np.stack([(weights * jac_b * jac_b).sum(0), (weights * jac_b * jac_a).sum(0),
-                         (weights * jac_a * jac_a).sum(0)]) + rotary
-        mass[0::2] += cfg.half_inertia_kg_m2
-        return force, mass
+        weighted_b = [w * j for w, j in zip(self._point_masses, jac_b, strict=True)]
+        weighted_a = [w * j for w, j in zip(self._point_masses, jac_a, strict=True)]
+        return (-scale * (potential[0] - potential[1]), -scale * (potential[2] - potential[3]),
+                sum(w * j for w, j in zip(weighted_b, jac_b, strict=True)) + rotary + cfg.half_inertia_kg_m2,
+                sum(w * j for w, j in zip(weighted_b, jac_a, strict=True)) + rotary,
+                sum(w * j for w, j in zip(weighted_a, jac_a, strict=True)) + rotary + cfg.half_inertia_kg_m2)
 
-    def _substep(self, setpoint_pa: np.ndarray, h_s: float) -> None:
+    def _substep(self, setpoint_pa: list[float], h_s: float) -> None:
         cfg = self.config
-        area = cfg.effective_area_m2
-        offset = cfg.geometry.bellows_offset_m
-        volume = area * (2.0 * self._half_m + offset * (self.theta_rad.sum(axis=1) @ _BELLOWS_SIGNS))
-        volume_rate = area * offset * (self.rate_rad_s.sum(axis=1) @ _BELLOWS_SIGNS)
-        p = self.pneumatics.step(setpoint_pa, volume, volume_rate, h_s)
+        area, offset = cfg.effective_area_m2, cfg.geometry.bellows_offset_m
+        (v_b, v_a), (u_b, u_a) = self._theta
+        (rv_b, rv_a), (ru_b, ru_a) = self._rate
+        bend_v, bend_u, rate_v, rate_u = v_b + v_a, u_b + u_a, rv_b + rv_a, ru_b + ru_a
+        full = 2.0 * self._half_m
+        volume = [area * (full + offset * x) for x in (-bend_v, bend_u, bend_v, -bend_u)]
+        rate_scale = area * offset
+        p = self.pneumatics.step(setpoint_pa, volume, [rate_scale * x for x in (-rate_v, rate_u, rate_v, -rate_u)], h_s)
         lever = offset * area
-        drive = np.array([[lever * (p[2] - p[0])], [lever * (p[1] - p[3])]])
-        common = np.array([[p[0] + p[2]], [p[1] + p[3]]]) * 0.5
-        stiffness = cfg.reference_stiffness_n_m_per_rad * np.maximum(
-            1.0 + cfg.stiffness_pressure_gain_per_pa * (common - cfg.base_pressure_pa), 0.2)
-        external, (m_bb, m_ba, m_aa) = self._generalized_load(self.theta_rad)
-        moment = drive - stiffness * self.theta_rad - cfg.damping_n_m_s * self.rate_rad_s - self.friction_n_m
-        moment += external + self._stop_moment()
-        det = m_bb * m_aa - m_ba * m_ba
-        accel = np.stack([m_aa * moment[:, 0] - m_ba * moment[:, 1], m_bb * moment[:, 1] - m_ba * moment[:, 0]], -1)
-        self.rate_rad_s = self.rate_rad_s + accel * (h_s / det[:, None])
-        step = self.rate_rad_s * h_s
-        self.friction_n_m = play_friction(self.friction_n_m, step, cfg.friction_stiffness_n_m_per_rad,
-                                          cfg.friction_limit_n_m)
-        self.theta_rad = self.theta_rad + step
+        drives = (lever * (p[2] - p[0]), lever * (p[1] - p[3]))
+        commons = ((p[0] + p[2]) * 0.5, (p[1] + p[3]) * 0.5)
+        for plane in (0, 1):
+            stiffness = self._reference_stiffness_n_m_per_rad * max(
+                1.0 + cfg.stiffness_pressure_gain_per_pa * (commons[plane] - cfg.base_pressure_pa), 0.2)
+            self._advance_plane(plane, drives[plane], stiffness, h_s)
 
-    def _stop_moment(self) -> np.ndarray:
-        excess = np.abs(self.theta_rad) - self._limit_rad
-        if not np.any(excess > 0.0):
-            return np.zeros((2, 2))
-        self._flags |= SimStatus.JOINT_LIMIT
-        return -np.sign(self.theta_rad) * _STOP_STIFFNESS_N_M_PER_RAD * np.maximum(excess, 0.0)
+    def _advance_plane(self, plane: int, drive_n_m: float, stiffness_n_m_per_rad: float, h_s: float) -> None:
+        """Semi-implicit Euler of one bending plane's two halves (b, a): moments, mass matrix, friction."""
+        cfg = self.config
+        theta, rate, friction = self._theta[plane], self._rate[plane], self._friction[plane]
+        q_b, q_a, m_bb, m_ba, m_aa = self._plane_load(plane, theta[0], theta[1])
+        moment = [drive_n_m - stiffness_n_m_per_rad * theta[h] - cfg.damping_n_m_s * rate[h] - friction[h]
+                  + (external + self._stop_moment(theta[h])) for h, external in ((0, q_b), (1, q_a))]
+        scale = h_s / (m_bb * m_aa - m_ba * m_ba)
+        accel = (m_aa * moment[0] - m_ba * moment[1], m_bb * moment[1] - m_ba * moment[0])
+        for h in (0, 1):
+            rate[h] = rate[h] + accel[h] * scale
+            step = rate[h] * h_s
+            friction[h] = play_friction_scalar(friction[h], step, cfg.friction_stiffness_n_m_per_rad,
+                                               cfg.friction_limit_n_m)
+            theta[h] = theta[h] + step
+
+    def _stop_moment(self, theta_rad: float) -> float:
+        excess = abs(theta_rad) - self._limit_rad
+        if excess <= 0.0:
+            return 0.0
+        self._flag(SimStatus.JOINT_LIMIT)
+        return -math.copysign(_STOP_STIFFNESS_N_M_PER_RAD, theta_rad) * excess
 
     def plate_transform(self) -> np.ndarray:
         """Distal plate pose in the base frame, ``g(u_b, v_b, h/2) g(u_a, v_a, h/2)`` (Eq 6.2), (4, 4)."""
@@ -313,12 +359,13 @@ class BellowsJoint(PneumaticBed):
             status |= SimStatus.OUT_OF_TABLE
         imu = self._imu.update(
             self._time_s, lambda: np.array(imu_rotation_vector(self.plate_transform()[:3, :3])), self.rng)
-        mocap = self._mocap.update(self._time_s, lambda: self.plate_transform()[:3, 3], self.rng)
-        halves = self._bellows_lengths_m(self.theta_rad)
-        (rv_b, rv_a), (ru_b, ru_a) = self.rate_rad_s
+        mocap = self._mocap.update(self._time_s, lambda: self.plate_transform()[:3, 3].tolist(), self.rng)
+        half, offset = self._half_m, self.config.geometry.bellows_offset_m
+        (rv_b, rv_a), (ru_b, ru_a) = self._rate
         nan = math.nan
         return self._observation_of(
-            status, inductance, np.concatenate([halves[1, :2], halves[0, 2:]]),
-            np.concatenate([[u_a, v_a, u_b, v_b], imu, mocap]),
+            status, inductance, np.array([half + offset * -v_a, half + offset * u_a, half + offset * v_b,
+                                          half + offset * -u_b]),
+            np.array([u_a, v_a, u_b, v_b, *imu, *mocap]),
             np.array([ru_a, rv_a, ru_b, rv_b, nan, nan, nan, nan, nan]),
         )

@@ -33,7 +33,7 @@ import numpy as np
 
 from softinduct_ros.sim.bed import PneumaticBed
 from softinduct_ros.sim.checks import require_in_range, require_positive
-from softinduct_ros.sim.friction import play_friction
+from softinduct_ros.sim.friction import play_friction_scalar
 from softinduct_ros.sim.instruments import InstrumentConfig, SampledInstrument
 from softinduct_ros.sim.muscle import SEED_MUSCLE_1, SEED_MUSCLE_2, MuscleConfig, MuscleTables
 from softinduct_ros.sim.plant import Observation, SimStatus
@@ -140,6 +140,7 @@ class ContinuumManipulator(PneumaticBed):
         #: Moment arm ``r_c`` of each muscle (m): its radius at length s plus half the spine.
         self.moment_arm_m = float(np.mean(diameter)) / 2.0 + config.spine_thickness_m
         self._camera = SampledInstrument(config.camera, 1)
+        self._spine_stiffness_n_m_per_rad = config.spine_stiffness_n_m_per_rad
         self.reset()
 
     @property
@@ -149,45 +150,63 @@ class ContinuumManipulator(PneumaticBed):
 
     def reset(self) -> None:
         """Vented muscles, straight spine, time 0."""
-        self.alpha_rad, self.omega_rad_s, self.friction_n_m = 0.0, 0.0, 0.0
+        self._alpha_rad, self.omega_rad_s, self.friction_n_m = 0.0, 0.0, 0.0
+        self._look_up_rows()
         self._reset_pneumatics()
         self._camera.reset()
+
+    @property
+    def alpha_rad(self) -> float:
+        """True tip angle (rad)."""
+        return self._alpha_rad
 
     def set_load(self) -> None:
         """The continuum bed has no selectable load."""
 
     def muscle_lengths_m(self, alpha_rad: float) -> np.ndarray:
         """Muscle lengths at tip angle ``alpha`` (Eq 5.10), m."""
-        bend = self.moment_arm_m * alpha_rad
-        return np.array([self.config.spine_length_m - bend, self.config.spine_length_m + bend])
+        return np.array(self._lengths_m(alpha_rad))
 
-    def _substep(self, setpoint_pa: np.ndarray, h_s: float) -> None:
-        cfg = self.config
-        lengths = self.muscle_lengths_m(self.alpha_rad)
-        force_per_pa, volume, volume_slope, _ = self.tables.table(lengths)
-        length_rate = self.moment_arm_m * self.omega_rad_s * np.array([-1.0, 1.0])
-        pressure = self.pneumatics.step(setpoint_pa, volume, volume_slope * length_rate, h_s)
-        tension = self.tables.tension_n(force_per_pa, pressure, lengths)
-        moment = self.moment_arm_m * (tension[0] - tension[1]) - cfg.spine_stiffness_n_m_per_rad * self.alpha_rad
+    def _lengths_m(self, alpha_rad: float) -> tuple[float, float]:
+        bend = self.moment_arm_m * alpha_rad
+        return self.config.spine_length_m - bend, self.config.spine_length_m + bend
+
+    def _look_up_rows(self) -> None:
+        """Muscle lengths at the current angle and their table rows (force per Pa, volume, dV/dl, L)."""
+        lookup = self.tables.table.row_at
+        self._lengths = self._lengths_m(self._alpha_rad)
+        self._rows = (lookup(0, self._lengths[0]), lookup(1, self._lengths[1]))
+
+    def _substep(self, setpoint_pa: list[float], h_s: float) -> None:
+        cfg, constants = self.config, self.tables.constants
+        l1, l2 = self._lengths
+        (force_per_pa_1, volume_1, slope_1, _), (force_per_pa_2, volume_2, slope_2, _) = self._rows
+        length_rate = self.moment_arm_m * self.omega_rad_s
+        pressure = self.pneumatics.step(setpoint_pa, (volume_1, volume_2), (slope_1 * -length_rate, slope_2 * length_rate),
+                                        h_s)
+        tension_1 = constants[0].tension_n(force_per_pa_1, pressure[0], l1)
+        tension_2 = constants[1].tension_n(force_per_pa_2, pressure[1], l2)
+        moment = self.moment_arm_m * (tension_1 - tension_2) - self._spine_stiffness_n_m_per_rad * self._alpha_rad
         moment -= cfg.damping_n_m_s * self.omega_rad_s + self.friction_n_m + self._stop_moment()
         self.omega_rad_s += moment / cfg.tip_inertia_kg_m2 * h_s
         step_rad = self.omega_rad_s * h_s
-        limit = cfg.friction_coefficient * self.moment_arm_m * (tension[0] + tension[1]) + cfg.friction_floor_n_m
-        self.friction_n_m = float(play_friction(self.friction_n_m, step_rad, cfg.friction_stiffness_n_m_per_rad, limit))
-        self.alpha_rad += step_rad
+        limit = cfg.friction_coefficient * self.moment_arm_m * (tension_1 + tension_2) + cfg.friction_floor_n_m
+        self.friction_n_m = play_friction_scalar(self.friction_n_m, step_rad, cfg.friction_stiffness_n_m_per_rad, limit)
+        self._alpha_rad += step_rad
+        self._look_up_rows()
 
     def _stop_moment(self) -> float:
-        excess = abs(self.alpha_rad) - self.config.angle_limit_rad
+        excess = abs(self._alpha_rad) - self.config.angle_limit_rad
         if excess <= 0.0:
             return 0.0
-        self._flags |= SimStatus.JOINT_LIMIT
-        return math.copysign(50.0 * excess, self.alpha_rad)
+        self._flag(SimStatus.JOINT_LIMIT)
+        return math.copysign(50.0 * excess, self._alpha_rad)
 
     def _observation(self, status: SimStatus) -> Observation:
-        lengths = self.muscle_lengths_m(self.alpha_rad)
-        camera = self._camera.update(self._time_s, lambda: np.array([self.alpha_rad]), self.rng)
+        l1, l2 = self._lengths
+        camera = self._camera.update(self._time_s, lambda: (self._alpha_rad,), self.rng)
         return self._observation_of(
-            status, self.tables.table(lengths)[3], lengths,
-            np.array([self.alpha_rad, camera[0]]),
+            status, np.array([self._rows[0][3], self._rows[1][3]]), np.array([l1, l2]),
+            np.array([self._alpha_rad, camera[0]]),
             np.array([self.omega_rad_s, math.nan]),
         )

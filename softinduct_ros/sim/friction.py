@@ -8,7 +8,8 @@ is unconditionally stable at any time step (no stiff ODE):
 
     F_{k+1} = clip(F_k + k dx, -F_c, F_c)
 
-Every function is vectorised; ``F_c`` may change from step to step (e.g. proportional to load).
+:func:`play_friction` is vectorised; :func:`play_friction_scalar` is the same update on Python floats for
+the beds' per-step path. ``F_c`` may change from step to step (e.g. proportional to load).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["play_friction"]
+__all__ = ["play_friction", "play_friction_scalar"]
 
 
 def play_friction(
@@ -36,3 +37,9 @@ def play_friction(
     limit_array = np.asarray(limit, dtype=float)
     trial = np.asarray(force, dtype=float) + np.multiply(stiffness, displacement_increment)
     return np.maximum(np.minimum(trial, limit_array), -limit_array)
+
+
+def play_friction_scalar(force: float, displacement_increment: float, stiffness: float, limit: float) -> float:
+    """:func:`play_friction` of one element on Python floats (same operations, same result)."""
+    trial = force + stiffness * displacement_increment
+    return max(min(trial, limit), -limit)

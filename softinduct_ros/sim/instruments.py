@@ -8,7 +8,7 @@ bellows joint's IMU (3-Space Micro USB, §6.2) and motion capture (Optitrack V12
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,27 +46,36 @@ class InstrumentConfig:
 
 
 class SampledInstrument:
-    """Sample-and-hold reading of a true quantity vector, taken at the instrument's rate."""
+    """Sample-and-hold reading of a true quantity vector, taken at the instrument's rate.
+
+    Readings are tuples of Python floats (the beds assemble them into their observations); the
+    noise is one ``rng.standard_normal(size)`` draw per sample and the quantisation is
+    :func:`quantize` on floats.
+    """
 
     def __init__(self, config: InstrumentConfig, size: int) -> None:
         self.config = config
-        self.reading = np.full(size, math.nan)
+        self.size = size
+        self.reading: tuple[float, ...] = (math.nan,) * size
         self._next_sample_s = 0.0
+        self._period_s = 1.0 / config.rate_hz
 
     def reset(self) -> None:
         """Forget the held reading; the next :meth:`update` samples."""
-        self.reading[:] = math.nan
+        self.reading = (math.nan,) * self.size
         self._next_sample_s = 0.0
 
-    def update(self, time_s: float, true_value: Callable[[], FloatArray], rng: np.random.Generator) -> FloatArray:
-        """Sample ``true_value()`` if a sample is due at ``time_s``; return the held reading.
+    def update(self, time_s: float, true_value: Callable[[], Sequence[float]],
+               rng: np.random.Generator) -> tuple[float, ...]:
+        """Sample ``true_value()`` (``size`` floats) if a sample is due at ``time_s``; return the held reading.
 
         ``true_value`` is only called when a sample is due (it may be costly, e.g. kinematics).
         """
         if time_s + 1e-12 >= self._next_sample_s:
-            value = true_value()
-            noisy = value + self.config.noise_rms * rng.standard_normal(value.shape)
-            self.reading = quantize(noisy, self.config.resolution) if self.config.resolution else noisy
-            period = 1.0 / self.config.rate_hz
+            noise_rms, resolution = self.config.noise_rms, self.config.resolution
+            noisy = [v + noise_rms * z for v, z in zip(true_value(), rng.standard_normal(self.size).tolist(),
+                                                        strict=True)]
+            self.reading = tuple([round(x / resolution) * resolution for x in noisy] if resolution else noisy)
+            period = self._period_s
             self._next_sample_s = max(self._next_sample_s + period, time_s + 0.5 * period)
         return self.reading

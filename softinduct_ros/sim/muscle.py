@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +63,7 @@ __all__ = [
     "SEED_MUSCLE_2",
     "SEED_SENSOR_BRAID",
     "MuscleConfig",
+    "MuscleConstants",
     "MuscleTables",
     "braid_inductance_curve",
 ]
@@ -157,6 +159,35 @@ def braid_inductance_curve(braid: BraidGeometry, lengths_m: FloatArray) -> Float
     return np.array(_braid_curve(braid, tuple(float(x) for x in lengths_m)))
 
 
+class MuscleConstants(NamedTuple):
+    """Per-step constants of one muscle as Python floats (units of :class:`MuscleConfig`)."""
+
+    threshold_pa: float
+    rest_length_m: float
+    stop_stiffness_n_per_m: float
+    friction_fraction: float
+    friction_floor_n: float
+    friction_stiffness_n_per_m: float
+    damping_n_s_per_m: float
+    end_mass_kg: float
+
+    @classmethod
+    def of(cls, config: MuscleConfig) -> MuscleConstants:
+        """The constants of ``config``."""
+        return cls(config.threshold_pressure_pa, config.rest_length_m, config.end_stop_stiffness_n_per_m,
+                   config.friction_fraction, config.friction_floor_n, config.friction_stiffness_n_per_m,
+                   config.damping_n_s_per_m, config.end_mass_kg)
+
+    def tension_n(self, force_per_pa: float, pressure_pa: float, length_m: float) -> float:
+        """Scalar :meth:`MuscleTables.tension_n` of this muscle (N)."""
+        return (force_per_pa * max(pressure_pa - self.threshold_pa, 0.0)
+                + self.stop_stiffness_n_per_m * max(length_m - self.rest_length_m, 0.0))
+
+    def friction_limit_n(self, tension_n: float) -> float:
+        """Scalar :meth:`MuscleTables.friction_limit_n` of this muscle (N)."""
+        return self.friction_fraction * abs(tension_n) + self.friction_floor_n
+
+
 def _vector(configs: tuple[MuscleConfig, ...], name: str) -> FloatArray:
     return np.array([getattr(c, name) for c in configs], dtype=float)
 
@@ -165,7 +196,8 @@ class MuscleTables:
     """Per-length tables and parameter vectors of a set of muscles (built once).
 
     ``table(lengths)`` returns ``(4, n)``: tension per Pa of effective pressure (N/Pa), chamber
-    volume (m^3), dV/dl (m^2) and coil inductance (H) of each muscle at its length.
+    volume (m^3), dV/dl (m^2) and coil inductance (H) of each muscle at its length;
+    ``table.row_at(i, length)`` the same four of muscle ``i`` as floats.
 
     Args:
         configs: the muscles, in actuator order.
@@ -184,6 +216,8 @@ class MuscleTables:
         self.friction_stiffness_n_per_m = _vector(self.configs, "friction_stiffness_n_per_m")
         self.damping_n_s_per_m = _vector(self.configs, "damping_n_s_per_m")
         self.end_mass_kg = _vector(self.configs, "end_mass_kg")
+        #: The same parameters per muscle as Python floats (the beds' per-step path).
+        self.constants = tuple(MuscleConstants.of(c) for c in self.configs)
 
     @property
     def length_range_m(self) -> tuple[float, float]:

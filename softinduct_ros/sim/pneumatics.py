@@ -25,6 +25,7 @@ and saturation at the range ends. All pressures in the public API are gauge Pa.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,7 +102,7 @@ def measure_pressure_pa(
     """Transducer reading (gauge Pa): white noise, saturated to ``[0, range_pa]``."""
     pressure = np.asarray(pressure_pa, dtype=float)
     noisy = pressure + noise_rms_pa * rng.standard_normal(pressure.shape)
-    return np.clip(noisy, 0.0, range_pa)
+    return np.minimum(np.maximum(noisy, 0.0), range_pa)
 
 
 @dataclass(frozen=True)
@@ -156,8 +157,26 @@ class PneumaticConfig:
             )
 
 
+def _orifice_flow_kg_per_s(p_from_abs_pa: float, p_to_abs_pa: float, conductance_m3_per_s_pa: float,
+                           critical_ratio: float, scale: float) -> float:
+    """Scalar :func:`iso6358_mass_flow_kg_per_s` for the per-step path (same operations, same result).
+
+    ``scale`` is ``rho0 sqrt(T0 / T)`` (kg/m^3), hoisted by the caller.
+    """
+    upstream = max(p_from_abs_pa, p_to_abs_pa)
+    excess = max(min(p_from_abs_pa, p_to_abs_pa) / upstream - critical_ratio, 0.0) / (1.0 - critical_ratio)
+    magnitude = scale * upstream * math.sqrt(max(1.0 - excess * excess, 0.0)) * conductance_m3_per_s_pa
+    if p_from_abs_pa > p_to_abs_pa:
+        return magnitude
+    return -magnitude if p_from_abs_pa < p_to_abs_pa else 0.0
+
+
 class PneumaticChannels:
     """State (chamber pressure, spool opening) of ``n`` regulator + chamber channels.
+
+    The state is kept as Python floats and stepped with scalar math: with 2-4 channels, numpy's
+    per-call overhead would dominate the step (the vectorised :func:`iso6358_mass_flow_kg_per_s`
+    and :func:`chamber_pressure_rate_pa_per_s` are the reference the scalar path is tested against).
 
     Args:
         config: the pneumatic parameters.
@@ -166,34 +185,60 @@ class PneumaticChannels:
 
     def __init__(self, config: PneumaticConfig, n_channels: int) -> None:
         self.config = config
-        self.pressure_pa = np.zeros(n_channels)
-        self.opening = np.zeros(n_channels)
+        self.n_channels = n_channels
+        self._pressure_pa = [0.0] * n_channels
+        self._opening = [0.0] * n_channels
         self._supply_abs_pa = config.supply_pressure_pa + ATMOSPHERE_PA
         self._ceiling_pa = min(config.relief_pressure_pa, config.supply_pressure_pa)
+        self._flow_scale = ISO6358_REFERENCE_DENSITY_KG_PER_M3 * math.sqrt(
+            ISO6358_REFERENCE_TEMPERATURE_K / config.temperature_k)
+        self._gas_rt = AIR_GAS_CONSTANT_J_PER_KG_K * config.temperature_k
 
-    def clip_command(self, command_pa: FloatArray) -> FloatArray:
+    @property
+    def pressure_pa(self) -> FloatArray:
+        """Chamber gauge pressures (Pa), a copy, ``(n,)``."""
+        return np.array(self._pressure_pa)
+
+    @property
+    def opening(self) -> FloatArray:
+        """Spool openings in [-1, 1] (negative: exhausting), a copy, ``(n,)``."""
+        return np.array(self._opening)
+
+    def reset(self) -> None:
+        """Vent every chamber and close every valve."""
+        self._pressure_pa = [0.0] * self.n_channels
+        self._opening = [0.0] * self.n_channels
+
+    def clip_command(self, command_pa: Sequence[float]) -> list[float]:
         """Setpoints limited to ``[0, max_pressure_pa]``; non-finite entries vent (0 Pa)."""
-        finite = np.where(np.isfinite(command_pa), command_pa, 0.0)
-        return np.clip(finite, 0.0, self.config.max_pressure_pa)
+        high = self.config.max_pressure_pa
+        return [min(max(c, 0.0), high) if math.isfinite(c) else 0.0 for c in command_pa]
 
-    def step(self, setpoint_pa: FloatArray, volume_m3: FloatArray, volume_rate_m3_per_s: FloatArray,
-             dt_s: float) -> FloatArray:
-        """Advance ``dt_s`` (explicit Euler) toward the clipped setpoints; return the pressures (Pa)."""
+    def step(self, setpoint_pa: Sequence[float], volume_m3: Sequence[float],
+             volume_rate_m3_per_s: Sequence[float], dt_s: float) -> list[float]:
+        """Advance ``dt_s`` (explicit Euler) toward the clipped setpoints; return the pressures (Pa).
+
+        Per channel: spool lag toward the demanded opening, ISO 6358 flow from the supply (or to the
+        atmosphere), polytropic chamber (module docstring), relief and vacuum limits.
+        """
         cfg = self.config
-        demand = np.maximum(np.minimum((setpoint_pa - self.pressure_pa) / cfg.full_opening_error_pa, 1.0), -1.0)
-        self.opening += (demand - self.opening) * min(dt_s / cfg.valve_time_constant_s, 1.0)
-        chamber_abs = self.pressure_pa + ATMOSPHERE_PA
-        conductance = cfg.sonic_conductance_m3_per_s_pa * np.abs(self.opening)
-        source = np.where(self.opening > 0.0, self._supply_abs_pa, ATMOSPHERE_PA)
-        flow = iso6358_mass_flow_kg_per_s(source, chamber_abs, conductance, cfg.critical_pressure_ratio,
-                                          cfg.temperature_k)
-        rate = chamber_pressure_rate_pa_per_s(chamber_abs, volume_m3 + cfg.dead_volume_m3,
-                                              volume_rate_m3_per_s, flow, cfg.polytropic_index, cfg.temperature_k)
-        self.pressure_pa = np.maximum(np.minimum(self.pressure_pa + rate * dt_s, self._ceiling_pa),
-                                      -0.5 * ATMOSPHERE_PA)
-        return self.pressure_pa
+        lag = min(dt_s / cfg.valve_time_constant_s, 1.0)
+        pressures, openings = self._pressure_pa, self._opening
+        for i in range(self.n_channels):
+            p = pressures[i]
+            demand = max(min((setpoint_pa[i] - p) / cfg.full_opening_error_pa, 1.0), -1.0)
+            opening = openings[i] + (demand - openings[i]) * lag
+            chamber_abs = p + ATMOSPHERE_PA
+            source = self._supply_abs_pa if opening > 0.0 else ATMOSPHERE_PA
+            flow = _orifice_flow_kg_per_s(source, chamber_abs, cfg.sonic_conductance_m3_per_s_pa * abs(opening),
+                                          cfg.critical_pressure_ratio, self._flow_scale)
+            rate = cfg.polytropic_index * (self._gas_rt * flow - chamber_abs * volume_rate_m3_per_s[i]) / (
+                volume_m3[i] + cfg.dead_volume_m3)
+            pressures[i] = max(min(p + rate * dt_s, self._ceiling_pa), -0.5 * ATMOSPHERE_PA)
+            openings[i] = opening
+        return list(pressures)
 
     def measure(self, rng: np.random.Generator) -> FloatArray:
         """Transducer readings of the current chamber pressures (gauge Pa)."""
         cfg = self.config
-        return measure_pressure_pa(self.pressure_pa, cfg.transducer_noise_rms_pa, cfg.transducer_range_pa, rng)
+        return measure_pressure_pa(self._pressure_pa, cfg.transducer_noise_rms_pa, cfg.transducer_range_pa, rng)

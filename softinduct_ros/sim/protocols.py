@@ -20,13 +20,21 @@ times. :func:`schedule_for` returns the sequence of one bed and protocol:
   every mass sweeps a similar range of angles inside the joint's table.
 - bellows, verification: the same kind of sequence with other frequencies and phases, at
   9, 4.5 and 0 kg, five minutes each.
+- bellows, lateral (§6.4.2, Fig 6.10): a string on the distal plate pulls towards bellows 1 (+x)
+  and the operator levels the end by adjusting the bellows pressures until the IMU reads level,
+  three times. The schedule ramps the string force (``lateral_force_n`` load events) up over 10 s,
+  holds it 40 s and releases it, with 20 s of rest after each trial; the valves stay at P_base
+  (Delta P = 0) and the operator (:class:`LevellingOperator`, returned by
+  :func:`operator_for`) adds the levelling Delta P_3 by watching the IMU, like the seed's. The
+  string force :data:`LATERAL_FORCE_N` leaves the levelled joint about 14 mm to the side (the
+  seed's displacement), which an IMU reading taken as one constant-curvature bend cannot see.
 """
 
 from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,18 +42,25 @@ from numpy.typing import NDArray
 
 from softinduct_ros.sim.bellows_joint import SEED_ARM_MASSES_KG, SEED_BELLOWS_BASE_PRESSURE_PA
 from softinduct_ros.sim.errors import SimConfigError
+from softinduct_ros.sim.plant import Observation
 from softinduct_ros.sim.revolute import SEED_LOAD_TORQUE_N_M
 
 __all__ = [
     "CONTINUUM_BASE_PRESSURE_PA",
     "CONTINUUM_FEEDFORWARD_DEG_PER_PA",
     "CONTINUUM_FEEDFORWARD_OFFSET_DEG",
+    "LATERAL_FORCE_N",
+    "LATERAL_TRIAL_S",
     "BedKind",
+    "LevellingOperator",
     "LoadEvent",
     "ProtocolKind",
     "Schedule",
     "bellows_pressures_pa",
     "continuum_pressures_pa",
+    "lateral_levelled_times_s",
+    "operator_for",
+    "protocols_of",
     "schedule_for",
     "step_sequence",
 ]
@@ -56,6 +71,11 @@ FloatArray = NDArray[np.float64]
 CONTINUUM_BASE_PRESSURE_PA: float = 0.05e6
 CONTINUUM_FEEDFORWARD_DEG_PER_PA: float = 597.0 / 1e6
 CONTINUUM_FEEDFORWARD_OFFSET_DEG: float = 3.45
+#: §6.4.2 string force (N, towards bellows 1) and the phases of one lateral trial (s).
+LATERAL_FORCE_N: float = 130.0
+_LATERAL_RAMP_S, _LATERAL_HOLD_S, _LATERAL_REST_S, _LATERAL_TRIALS = 10.0, 40.0, 20.0, 3
+#: Duration of one lateral trial; the plate is level and displaced at its ``_LATERAL_RAMP_S + _LATERAL_HOLD_S``.
+LATERAL_TRIAL_S: float = _LATERAL_RAMP_S + _LATERAL_HOLD_S + _LATERAL_REST_S
 _STEP_HOLD_S = 10.0
 _N_STEPS = 21
 _SEQUENCE_SEED = 20170101
@@ -74,6 +94,8 @@ class ProtocolKind(enum.Enum):
 
     CALIBRATION = "calibration"
     VERIFICATION = "verification"
+    #: the bellows joint's lateral-displacement test (§6.4.2).
+    LATERAL = "lateral"
 
 
 @dataclass(frozen=True)
@@ -205,8 +227,81 @@ def _lissajous(masses: tuple[float, ...], segment_s: float, periods_s: tuple[flo
     return Schedule(np.concatenate(times), np.concatenate(commands), tuple(loads))
 
 
+def _bellows_lateral() -> Schedule:
+    """Three §6.4.2 trials: string force ramped in 0.5 s steps, held, released; valves at P_base."""
+    duration = _LATERAL_TRIALS * LATERAL_TRIAL_S
+    levels = np.arange(1, round(_LATERAL_RAMP_S / 0.5) + 1) / round(_LATERAL_RAMP_S / 0.5)
+    loads = []
+    for trial in range(_LATERAL_TRIALS):
+        start = trial * LATERAL_TRIAL_S
+        loads += [LoadEvent(start + 0.5 * k, {"lateral_force_n": LATERAL_FORCE_N * level})
+                  for k, level in enumerate(levels)]
+        loads.append(LoadEvent(start + _LATERAL_RAMP_S + _LATERAL_HOLD_S, {"lateral_force_n": 0.0}))
+    return Schedule(np.array([0.0, duration]), bellows_pressures_pa(np.zeros(2), np.zeros(2)), tuple(loads))
+
+
+class LevellingOperator:
+    """The §6.4.2 operator: keeps the distal plate level by watching the IMU (Delta P_3 of Eq 6.14).
+
+    Every ``period_s`` the operator reads ``v_imu`` and changes Delta P_3 by ``-gain v_imu``
+    (integral action, like a person adjusting a regulator); Delta P_2 stays 0.
+
+    Args:
+        gain_pa_per_rad: correction per look (default: 0.7 of the seed's a_p = 0.084 MPa/rad, §6.4.3).
+        period_s: time between looks (a person's ~4 Hz).
+        max_delta_pa: largest |Delta P_3| (P_base keeps every bellows within [0, 2 P_base]).
+    """
+
+    def __init__(self, gain_pa_per_rad: float = 0.7 * 0.084e6, period_s: float = 0.25,
+                 max_delta_pa: float = SEED_BELLOWS_BASE_PRESSURE_PA) -> None:
+        if not (gain_pa_per_rad > 0.0 and period_s > 0.0 and max_delta_pa > 0.0):
+            raise SimConfigError(f"LevellingOperator needs a positive gain ({gain_pa_per_rad}), period ({period_s}) "
+                                 f"and pressure range ({max_delta_pa})")
+        self.gain_pa_per_rad, self.period_s, self.max_delta_pa = gain_pa_per_rad, period_s, max_delta_pa
+        self.delta_3_pa = 0.0
+        self._next_look_s = 0.0
+        self._command = bellows_pressures_pa(0.0, 0.0)
+
+    def __call__(self, observation: Observation) -> FloatArray:
+        """Valve commands (gauge Pa, 4) for this observation (held between looks)."""
+        if observation.time_s + 1e-12 >= self._next_look_s:
+            self._next_look_s = observation.time_s + self.period_s
+            tilt = observation.truth("v_imu")
+            if math.isfinite(tilt):
+                limit = self.max_delta_pa
+                self.delta_3_pa = min(max(self.delta_3_pa - self.gain_pa_per_rad * tilt, -limit), limit)
+                self._command = bellows_pressures_pa(0.0, self.delta_3_pa)
+        return self._command
+
+
+def lateral_levelled_times_s() -> tuple[float, ...]:
+    """Times (s) at which each lateral trial is levelled and displaced: 1 s before its release."""
+    return tuple(trial * LATERAL_TRIAL_S + _LATERAL_RAMP_S + _LATERAL_HOLD_S - 1.0 for trial in range(_LATERAL_TRIALS))
+
+
+def protocols_of(bed: BedKind) -> tuple[ProtocolKind, ...]:
+    """The protocols ``bed`` has (lateral: the bellows joint only)."""
+    if bed is BedKind.BELLOWS:
+        return tuple(ProtocolKind)
+    return ProtocolKind.CALIBRATION, ProtocolKind.VERIFICATION
+
+
+def operator_for(bed: BedKind, protocol: ProtocolKind) -> Callable[[Observation], FloatArray] | None:
+    """The protocol's human-in-the-loop part, as a runner controller (None: purely scripted)."""
+    return LevellingOperator() if bed is BedKind.BELLOWS and protocol is ProtocolKind.LATERAL else None
+
+
 def schedule_for(bed: BedKind, protocol: ProtocolKind, max_pressure_pa: float) -> Schedule:
-    """The scripted sequence of ``protocol`` on ``bed`` (module docstring), limited to the bed's pressure."""
+    """The scripted sequence of ``protocol`` on ``bed`` (module docstring), limited to the bed's pressure.
+
+    Raises:
+        SimConfigError: the bed has no such protocol (:func:`protocols_of`).
+    """
+    if protocol not in protocols_of(bed):
+        raise SimConfigError(f"the {protocol.value} protocol is not defined for the {bed.value} bed; choose one of "
+                             + ", ".join(p.value for p in protocols_of(bed)))
+    if protocol is ProtocolKind.LATERAL:
+        return _bellows_lateral()
     if bed is BedKind.REVOLUTE:
         return (_revolute_calibration if protocol is ProtocolKind.CALIBRATION else _revolute_verification)(
             max_pressure_pa)

@@ -40,7 +40,7 @@ from softinduct_ros.models.mckibben import (
 from softinduct_ros.sim.bed import PneumaticBed
 from softinduct_ros.sim.checks import require_in_range, require_positive
 from softinduct_ros.sim.errors import SimConfigError
-from softinduct_ros.sim.friction import play_friction
+from softinduct_ros.sim.friction import play_friction_scalar
 from softinduct_ros.sim.instruments import InstrumentConfig, SampledInstrument
 from softinduct_ros.sim.muscle import SEED_MUSCLE_1, SEED_MUSCLE_2, MuscleConfig, MuscleTables
 from softinduct_ros.sim.plant import Observation, SimStatus
@@ -133,8 +133,9 @@ class RevoluteJoint(PneumaticBed):
         self.config = config
         self.tables = tables or MuscleTables(config.muscles)
         self.truth_names = ("alpha", "alpha_encoder", "cable_tension_1", "cable_tension_2")
-        self._stiffness = 1.0 / np.asarray(config.compliance_m_per_n)
-        self._neutral = config.neutral_lengths_m
+        self._stiffness = [1.0 / c for c in config.compliance_m_per_n]
+        self._neutral = config.neutral_lengths_m.tolist()
+        self._length_range_m = self.tables.length_range_m
         self._encoder = SampledInstrument(config.encoder, 1)
         self.load_torque_n_m = config.load_torque_n_m
         self.reset()
@@ -144,12 +145,28 @@ class RevoluteJoint(PneumaticBed):
         """(min, max) tabulated coil inductance (H)."""
         return self.tables.inductance_range_h()
 
+    @property
+    def length_m(self) -> np.ndarray:
+        """True muscle lengths (m), a copy, ``(2,)``."""
+        return np.array(self._length_m)
+
+    @property
+    def length_rate_m_s(self) -> np.ndarray:
+        """Rates of the muscle lengths (m/s), a copy, ``(2,)``."""
+        return np.array(self._length_rate_m_s)
+
+    @property
+    def friction_n(self) -> np.ndarray:
+        """Braid friction forces (N), a copy, ``(2,)``."""
+        return np.array(self._friction_n)
+
     def reset(self) -> None:
         """Vented muscles at rest length, joint at 0 rad, time 0."""
         self.alpha_rad, self.omega_rad_s = 0.0, 0.0
-        self.length_m = self.tables.rest_length_m.copy()
-        self.length_rate_m_s = np.zeros(2)
-        self.friction_n = np.zeros(2)
+        self._length_m = self.tables.rest_length_m.tolist()
+        self._length_rate_m_s = [0.0, 0.0]
+        self._friction_n = [0.0, 0.0]
+        self._look_up_rows()
         self._reset_pneumatics()
         self._encoder.reset()
 
@@ -159,44 +176,64 @@ class RevoluteJoint(PneumaticBed):
 
     def cable_tension_n(self) -> np.ndarray:
         """Tension of both connections (N), zero when slack (Eq 5.3 with a one-sided spring)."""
+        return np.array(self._cable_tensions_n())
+
+    def _cable_tensions_n(self) -> tuple[float, float]:
         r_alpha = self.config.pulley_radius_m * self.alpha_rad
-        contraction = np.array([self._neutral[0] - self.length_m[0], self.length_m[1] - self._neutral[1]])
-        stretch = np.array([contraction[0] - r_alpha, r_alpha - contraction[1]])
-        return self._stiffness * np.maximum(stretch, 0.0)
+        (l1, l2), (n1, n2), (k1, k2) = self._length_m, self._neutral, self._stiffness
+        return k1 * max((n1 - l1) - r_alpha, 0.0), k2 * max(r_alpha - (l2 - n2), 0.0)
 
     def _stop_torque_n_m(self) -> float:
         excess = abs(self.alpha_rad) - self.config.joint_limit_rad
         if excess <= 0.0:
             return 0.0
-        self._flags |= SimStatus.JOINT_LIMIT
+        self._flag(SimStatus.JOINT_LIMIT)
         return -math.copysign(_STOP_STIFFNESS_N_M_PER_RAD * excess, self.alpha_rad) - _STOP_DAMPING_N_M_S * self.omega_rad_s
 
-    def _substep(self, setpoint_pa: np.ndarray, h_s: float) -> None:
-        force_per_pa, volume, volume_slope, _ = self.tables.table(self.length_m)
-        pressure = self.pneumatics.step(setpoint_pa, volume, volume_slope * self.length_rate_m_s, h_s)
-        muscle = self.tables.tension_n(force_per_pa, pressure, self.length_m)
-        cable = self.cable_tension_n()
-        if np.any(cable == 0.0):
-            self._flags |= SimStatus.CABLE_SLACK
-        t = self.tables
-        accel = (cable - muscle - t.damping_n_s_per_m * self.length_rate_m_s - self.friction_n) / t.end_mass_kg
-        self.length_rate_m_s = self.length_rate_m_s + accel * h_s
+    def _look_up_rows(self) -> None:
+        """Table rows (force per Pa, volume, dV/dl, inductance) of both muscles at their lengths."""
+        lookup = self.tables.table.row_at
+        self._rows = (lookup(0, self._length_m[0]), lookup(1, self._length_m[1]))
+
+    def _substep(self, setpoint_pa: list[float], h_s: float) -> None:
+        lengths, rates = self._length_m, self._length_rate_m_s
+        (force_per_pa_1, volume_1, slope_1, _), (force_per_pa_2, volume_2, slope_2, _) = self._rows
+        pressure = self.pneumatics.step(setpoint_pa, (volume_1, volume_2), (slope_1 * rates[0], slope_2 * rates[1]), h_s)
+        constants = self.tables.constants
+        muscle = (constants[0].tension_n(force_per_pa_1, pressure[0], lengths[0]),
+                  constants[1].tension_n(force_per_pa_2, pressure[1], lengths[1]))
+        cable = self._cable_tensions_n()
+        if cable[0] == 0.0 or cable[1] == 0.0:
+            self._flag(SimStatus.CABLE_SLACK)
         cfg = self.config
         torque = cfg.pulley_radius_m * (cable[0] - cable[1]) - cfg.damping_n_m_s * self.omega_rad_s
         torque += self.load_torque_n_m + self._stop_torque_n_m()
         self.omega_rad_s += torque / cfg.inertia_kg_m2 * h_s
-        step_m = self.length_rate_m_s * h_s
-        self.friction_n = play_friction(self.friction_n, step_m, t.friction_stiffness_n_per_m,
-                                        t.friction_limit_n(muscle))
-        self.length_m = np.clip(self.length_m + step_m, *t.length_range_m)
+        for i in (0, 1):
+            self._advance_muscle(i, cable[i], muscle[i], h_s)
         self.alpha_rad += self.omega_rad_s * h_s
+        self._look_up_rows()
+
+    def _advance_muscle(self, i: int, cable_n: float, tension_n: float, h_s: float) -> None:
+        """Semi-implicit Euler of muscle ``i``'s end: rate, braid friction, clamped length."""
+        c = self.tables.constants[i]
+        rate = self._length_rate_m_s[i]
+        accel = (cable_n - tension_n - c.damping_n_s_per_m * rate - self._friction_n[i]) / c.end_mass_kg
+        rate = rate + accel * h_s
+        step_m = rate * h_s
+        self._friction_n[i] = play_friction_scalar(self._friction_n[i], step_m, c.friction_stiffness_n_per_m,
+                                                   c.friction_limit_n(tension_n))
+        low, high = self._length_range_m
+        self._length_m[i] = min(max(self._length_m[i] + step_m, low), high)
+        self._length_rate_m_s[i] = rate
 
     def _observation(self, status: SimStatus) -> Observation:
-        inductance = self.tables.table(self.length_m)[3]
-        encoder = self._encoder.update(self._time_s, lambda: np.array([self.alpha_rad]), self.rng)
-        tension = self.cable_tension_n()
+        lengths = self._length_m
+        inductance = np.array([self._rows[0][3], self._rows[1][3]])
+        encoder = self._encoder.update(self._time_s, lambda: (self.alpha_rad,), self.rng)
+        tension = self._cable_tensions_n()
         return self._observation_of(
-            status, inductance, self.length_m.copy(),
+            status, inductance, np.array(lengths),
             np.array([self.alpha_rad, encoder[0], tension[0], tension[1]]),
             np.array([self.omega_rad_s, math.nan, math.nan, math.nan]),
         )

@@ -48,6 +48,9 @@ class UniformTable:
         object.__setattr__(self, "_last", n_points - 1.000001)
         object.__setattr__(self, "_flat", self.values.reshape(self.values.shape[0], -1))
         object.__setattr__(self, "_row_offset", np.arange(self.values.shape[1]) * n_points)
+        # Per row, the grid points as tuples of Python floats (one per quantity) for :meth:`row_at`.
+        points = [list(zip(*self.values[:, row, :].tolist(), strict=True)) for row in range(self.values.shape[1])]
+        object.__setattr__(self, "_points", points)
 
     @property
     def stop(self) -> float:
@@ -61,3 +64,15 @@ class UniformTable:
         flat = self._row_offset + index
         low = self._flat[:, flat]
         return low + (self._flat[:, flat + 1] - low) * (position - index)
+
+    def row_at(self, row: int, x: float) -> tuple[float, ...]:
+        """Scalar :meth:`__call__` of one row: every quantity of row ``row`` at ``x`` (clamped).
+
+        The per-step path of the beds: the same operations on Python floats (identical results),
+        without numpy's per-call overhead on 2-element arrays.
+        """
+        position = min(max((x - self.start) / self.step, 0.0), self._last)
+        index = int(position)
+        fraction = position - index
+        low, high = self._points[row][index], self._points[row][index + 1]
+        return tuple([a + (b - a) * fraction for a, b in zip(low, high, strict=True)])

@@ -57,7 +57,7 @@ def test_pressure_never_exceeds_the_relief_limit_for_an_excessive_command() -> N
 
 
 def test_non_finite_command_vents() -> None:
-    assert PneumaticChannels(PneumaticConfig(), 2).clip_command(np.array([math.nan, -5.0])).tolist() == [0.0, 0.0]
+    assert PneumaticChannels(PneumaticConfig(), 2).clip_command([math.nan, -5.0]) == [0.0, 0.0]
 
 
 def test_four_hertz_swing_is_flow_limited_like_the_seed() -> None:
