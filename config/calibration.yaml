@@ -12,3 +12,6 @@ calibration:
     max_inductance_h: [6.88e-06, 6.88e-06]   # calibrated range, upper end [H]
     range_margin_fraction: 0.02              # accepted overshoot of the range, fraction of its span
     diagnostics_period_s: 1.0                # /diagnostics period [s]
+    # header-stamp freshness (node clock; /clock under use_sim_time): older or future input is rejected
+    max_stamp_age_s: 0.5                     # oldest accepted scan stamp [s] (0: no age check)
+    max_future_stamp_s: 0.05                 # most a stamp may be ahead of the node clock [s] (0: no check)

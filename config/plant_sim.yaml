@@ -10,6 +10,9 @@ plant_sim:
     publish_clock: false            # publish /clock (use_sim_time in the other nodes)
     max_catch_up_steps: 50
     command_timeout_s: 0.5          # vent when /valve_command goes silent
+    # header-stamp freshness (node clock; /clock under use_sim_time): older or future input is rejected
+    max_stamp_age_s: 0.5                     # oldest accepted /valve_command stamp [s] (0: no age check)
+    max_future_stamp_s: 0.05                 # most a stamp may be ahead of the node clock [s] (0: no check)
     max_pressure_pa: 0.0            # 0: the bed's seed limit (0.31 / 0.20 / 0.41 MPa)
     transducer_noise_rms_pa: 200.0  # WIKA A-10, 0.41 MPa range
     sonic_conductance_m3_per_s_pa: 0.0   # 0: the bed's default valve

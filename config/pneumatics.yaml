@@ -16,6 +16,9 @@ pneumatics:
     autostart: true
     diagnostics_period_s: 0.2
     hardware_retry_s: 1.0
+    # header-stamp freshness (node clock; /clock under use_sim_time): older or future input is rejected
+    max_stamp_age_s: 0.5              # stale set-points are never applied (count as no command) [s] (0: off)
+    max_future_stamp_s: 0.05                 # most a stamp may be ahead of the node clock [s] (0: no check)
     # MCP4728 DAC -> analog proportional regulators (backend: mcp4728)
     i2c_bus: 1
     dac_address: 0x60

@@ -1,13 +1,15 @@
-"""Common base of softinduct nodes: declared parameters, ``/diagnostics``, clean close."""
+"""Common base of softinduct nodes: declared parameters, ``/diagnostics``, stamp checks, clean close."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
 
+from softinduct_ros.control.freshness import FreshnessConfig, StampGate, StampVerdict, stamp_age_s
 from softinduct_ros.nodes.diagnostics import (
     DIAGNOSTICS_QOS,
     Level,
@@ -17,7 +19,18 @@ from softinduct_ros.nodes.diagnostics import (
 from softinduct_ros.nodes.parameters import Consistency, ParameterSpec, ParameterTable
 from softinduct_ros.nodes.runtime import StopRequest
 
-__all__ = ["SoftinductNode"]
+__all__ = ["STAMP_PARAMETERS", "SoftinductNode"]
+
+#: Header-stamp freshness limits of a node that consumes stamped data (add them to its PARAMETERS).
+STAMP_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("max_stamp_age_s", float, 0.5, "reject input whose header.stamp is older than this by the "
+                  "node clock (0: no age check; a replayed bag needs the player's /clock and use_sim_time)",
+                  "s", min_value=0.0, max_value=3600.0),
+    ParameterSpec("max_future_stamp_s", float, 0.05, "reject input whose header.stamp is more than this "
+                  "ahead of the node clock (0: no future check)", "s", min_value=0.0, max_value=3600.0),
+)
+_STAMP_NAMES = frozenset(spec.name for spec in STAMP_PARAMETERS)
+_NS_PER_S = 1_000_000_000
 
 
 class SoftinductNode(Node):
@@ -25,7 +38,9 @@ class SoftinductNode(Node):
 
     Subclasses pass their parameter specs, read values through ``self.params[name]``, override
     :meth:`on_parameters_changed` to apply accepted runtime updates, and :meth:`close` to put
-    hardware in a safe state before the context goes away.
+    hardware in a safe state before the context goes away. A node that declares
+    :data:`STAMP_PARAMETERS` judges input stamps with :meth:`admit_stamp` and reports the
+    rejections with :meth:`stamp_status`; without them every stamp is admitted.
     """
 
     def __init__(
@@ -37,11 +52,53 @@ class SoftinductNode(Node):
     ) -> None:
         super().__init__(node_name, **node_kwargs)
         self.stop_request: StopRequest | None = None
-        self.params = ParameterTable(self, specs, consistency, on_change=self.on_parameters_changed)
+        self.params = ParameterTable(self, specs, consistency, on_change=self._parameters_changed)
+        self._stamp_gate = StampGate(self._freshness())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Apply accepted runtime parameter updates (default: nothing to do)."""
+
+    def _parameters_changed(self, names: set[str]) -> None:
+        if names & _STAMP_NAMES:
+            self._stamp_gate.configure(self._freshness())
+        self.on_parameters_changed(names)
+
+    def _freshness(self) -> FreshnessConfig:
+        if not _STAMP_NAMES <= set(self.params.specs):
+            return FreshnessConfig(max_age_s=0.0, max_future_s=0.0)
+        return FreshnessConfig(self.params["max_stamp_age_s"], self.params["max_future_stamp_s"])
+
+    def stamp_clock_ns(self) -> int:
+        """The clock input stamps are judged against, ns: the node clock (ROS time, so ``/clock``
+        under ``use_sim_time``). A node publishing its own simulated time overrides this."""
+        return self.get_clock().now().nanoseconds
+
+    def admit_stamp(self, stamp: Time, what: str) -> bool:
+        """True when ``stamp`` is fresh (see :mod:`softinduct_ros.control.freshness`); else the
+        rejection is counted for :meth:`stamp_status`, logged (WARN, throttled) and False returned."""
+        stamp_ns, now_ns = stamp.sec * _NS_PER_S + stamp.nanosec, self.stamp_clock_ns()
+        verdict = self._stamp_gate.admit(stamp_ns, now_ns)
+        if verdict is StampVerdict.FRESH:
+            return True
+        config = self._stamp_gate.config
+        self.get_logger().warning(
+            f"rejected {what}: header stamp {verdict.value} (age {stamp_age_s(stamp_ns, now_ns):.3f} s; "
+            f"max_stamp_age_s {config.max_age_s} s, max_future_stamp_s {config.max_future_s} s)",
+            throttle_duration_sec=2.0)
+        return False
+
+    def stamp_status(self) -> DiagnosticStatus:
+        """The ``stamps`` status: rejections per reason since the last call (WARN when any)."""
+        counts, worst_age_s = self._stamp_gate.take_counts()
+        rejected = sum(counts.values())
+        config = self._stamp_gate.config
+        message = "ok" if not rejected else "rejected by header stamp: " + ", ".join(
+            f"{reason} {n}" for reason, n in counts.items() if n)
+        return self.status("stamps", Level.WARN if rejected else Level.OK, message, rejected=rejected,
+                           **{f"rejected_{reason}": n for reason, n in counts.items()},
+                           worst_rejected_age_s=worst_age_s, max_stamp_age_s=config.max_age_s,
+                           max_future_stamp_s=config.max_future_s)
 
     def publish_diagnostics(self, statuses: list[DiagnosticStatus]) -> None:
         """Publish ``statuses`` as one DiagnosticArray."""

@@ -4,7 +4,12 @@ Each configured actuator maps the inductance of its channel to a length (Eq 4.2,
 :mod:`softinduct_ros.estimation.lengths`); the output keeps the scan's ``header.stamp``. A
 length is invalid (``valid = false``, ``length_m = NaN``) when its channel has LDC1614 error
 flags, is missing from the scan (mismatched channel names), is non-finite, or lies outside the
-calibrated range; the reasons are counted and reported on ``/diagnostics`` (WARN). Parameters
+calibrated range; the reasons are counted and reported on ``/diagnostics`` (WARN). A scan whose
+``header.stamp`` is older than ``max_stamp_age_s`` or more than ``max_future_stamp_s`` ahead of
+the node clock is dropped (no lengths published: a downstream filter must not integrate a wrong
+time step), counted per reason on the ``stamps`` status (WARN) and logged (throttled WARN).
+Replaying a bag: the scans carry their recorded stamps, so run the player with ``clock_rate_hz``
+and this node with ``use_sim_time:=true`` (or set ``max_stamp_age_s:=0``). Parameters
 come from the YAML that ``softinduct calibrate --preset muscle-length`` writes.
 """
 
@@ -18,7 +23,7 @@ from rclpy.qos import qos_profile_sensor_data
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray
 from softinduct_ros.errors import SoftinductError
 from softinduct_ros.estimation.lengths import LengthCalibration, LengthStatus, lengths_from_scan
-from softinduct_ros.nodes.base import SoftinductNode
+from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
@@ -43,6 +48,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   "of its span", min_value=0.0, max_value=1.0),
     ParameterSpec("diagnostics_period_s", float, 1.0, "period of the /diagnostics report", unit="s",
                   min_value=0.05, max_value=60.0, read_only=True),
+    *STAMP_PARAMETERS,
 )
 
 
@@ -74,6 +80,8 @@ class CalibrationNode(SoftinductNode):
         self._calibration = LengthCalibration.from_parameters(self.params.values())
 
     def _on_scan(self, msg: InductanceArray) -> None:
+        if not self.admit_stamp(msg.header.stamp, "inductance scan"):
+            return
         estimate = lengths_from_scan(self._calibration, list(msg.channel_names), msg.inductance_h, msg.error_flags)
         out = ActuatorLengthArray()
         out.header = msg.header
@@ -104,7 +112,7 @@ class CalibrationNode(SoftinductNode):
             if counts["missing_channel"]:
                 message += f" (scan channels: {self._last_channels})"
             statuses.append(self.status(name, level, message, scans=self._scans, **counts))
-        self.publish_diagnostics(statuses)
+        self.publish_diagnostics([*statuses, self.stamp_status()])
         self._counts.clear()
         self._scans = 0
 

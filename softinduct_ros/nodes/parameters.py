@@ -6,10 +6,17 @@ ones), checks the values loaded from ``--params-file`` at start-up (an invalid o
 :class:`~softinduct_ros.errors.ConfigurationError` naming the parameter, so the process exits
 before doing anything), and validates runtime updates atomically: a set request containing one
 invalid value is rejected whole with the reason and changes nothing.
+
+rclpy silently ignores a ``--params-file`` key (or ``-p`` override) that the node never
+declares, so a typo (``k_p`` for ``kp``) would be dropped without a word. The table refuses it:
+any override left undeclared once the specs are declared raises :class:`UnknownParameterError`
+with the closest declared names (``use_sim_time`` and the other parameters rclpy declares
+itself are declared by then, so they pass).
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -27,7 +34,7 @@ from rclpy.parameter import Parameter
 
 from softinduct_ros.errors import ConfigurationError
 
-__all__ = ["ParameterSpec", "ParameterTable"]
+__all__ = ["ParameterSpec", "ParameterTable", "UnknownParameterError", "undeclared_overrides"]
 
 Value = Any
 # A cross-parameter check: gets the would-be values of all parameters, returns a reason or None.
@@ -45,6 +52,33 @@ _ARRAY_TYPES: dict[type, Parameter.Type] = {
     float: Parameter.Type.DOUBLE_ARRAY,
     str: Parameter.Type.STRING_ARRAY,
 }
+
+
+class UnknownParameterError(ConfigurationError):
+    """A node was given parameters it does not declare (a typo in a params file or ``-p``).
+
+    Attributes:
+        node_name: the node's fully qualified name.
+        names: the undeclared names, sorted.
+    """
+
+    def __init__(self, node_name: str, names: Sequence[str], declared: Iterable[str]) -> None:
+        self.node_name, self.names = node_name, tuple(names)
+        known = sorted(declared)
+        parts = []
+        for name in self.names:
+            close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+            parts.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        super().__init__(f"node {node_name}: unknown parameter {', '.join(parts)}: the node does not declare "
+                         "it; correct or remove it (docs/nodes.md lists every node's parameters)")
+
+
+def undeclared_overrides(node: Node) -> list[str]:
+    """Names given to ``node`` as overrides (params files, ``-p``, ``parameter_overrides``) that it
+    has not declared. rclpy keeps them in ``Node._parameter_overrides`` (no public accessor; filled
+    in ``Node.__init__`` from the context's and the node's arguments plus the constructor's list)."""
+    overrides = getattr(node, "_parameter_overrides", {})
+    return sorted(name for name in overrides if not node.has_parameter(name))
 
 
 @dataclass(frozen=True)
@@ -146,6 +180,9 @@ class ParameterTable:
         self._values: dict[str, Value] = {}
         for spec in self._specs.values():
             self._values[spec.name] = self._declare(spec)
+        unknown = undeclared_overrides(node)
+        if unknown:
+            raise UnknownParameterError(node.get_fully_qualified_name(), unknown, node.list_parameters([], 0).names)
         reason = self._validate(self._values)
         if reason:
             raise ConfigurationError(f"node {node.get_fully_qualified_name()}: {reason}")

@@ -8,7 +8,10 @@ wall-clock timer: each tick runs as many fixed steps as the (scaled) wall time a
 ``/sim/coil_inductance`` (true inductances), ``/pressures`` (measured), ``/sim/ground_truth``
 (JointState of the bed's truth names) and ``/sim/actuator_lengths``; optionally ``/clock`` with
 the simulated time (``publish_clock``, advancing ``real_time_factor`` times as fast as the wall).
-Header stamps are simulated time when ``/clock`` is published, else the node clock.
+Header stamps are simulated time when ``/clock`` is published, else the node clock. A
+``/valve_command`` whose stamp is older than ``max_stamp_age_s`` or more than
+``max_future_stamp_s`` ahead of that same time base is not applied (the last command is kept and
+``command_timeout_s`` keeps running), counted on the ``stamps`` status (WARN).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureArray
-from softinduct_ros.nodes.base import SoftinductNode
+from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
@@ -72,6 +75,7 @@ PARAMETERS = (
                   min_value=-200.0, max_value=200.0),
     ParameterSpec("table_grid_points", int, 41, "bellows: inductance table points per axis", read_only=True,
                   min_value=8, max_value=101),
+    *STAMP_PARAMETERS,
 )
 
 
@@ -137,7 +141,15 @@ class PlantSimNode(SoftinductNode):
         if names & {"end_mass_kg", "lateral_force_n"} and isinstance(self.bed, BellowsJoint):
             self.bed.set_load(end_mass_kg=self.params["end_mass_kg"], lateral_force_n=self.params["lateral_force_n"])
 
+    def stamp_clock_ns(self) -> int:
+        """Simulated time when this node publishes ``/clock`` (its stamps' time base), else the node clock."""
+        if self._clock_pub is None:
+            return super().stamp_clock_ns()
+        return round(self.bed.time_s * 1e9)
+
     def _on_command(self, msg: PressureArray) -> None:
+        if not self.admit_stamp(msg.header.stamp, "valve command"):
+            return
         values = list(msg.pressure_pa)
         names = list(msg.names) or (self._names if len(values) == len(self._names) else [])
         lookup = dict(zip(names, values)) if len(names) == len(values) else {}
@@ -206,7 +218,7 @@ class PlantSimNode(SoftinductNode):
                              sim_time_s=self.bed.time_s, steps=stats["steps"], ticks=stats["ticks"],
                              late_ticks=stats["late_ticks"], dropped_sim_s=stats["dropped_s"],
                              rejected_commands=stats["bad_commands"], last_status=int(self._observation.status))
-        self.publish_diagnostics([status])
+        self.publish_diagnostics([status, self.stamp_status()])
         stats.update(steps=0, ticks=0, late_ticks=0, dropped_s=0.0, bad_commands=0)
 
     def close(self) -> None:

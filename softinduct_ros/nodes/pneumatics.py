@@ -15,12 +15,22 @@ once before the context ends. The e-stop latches until ``~/reset_estop``, refuse
 is rejected like a wrong-length one (counted as ``rejected_names`` and ``rejected_shape``).
 Hardware failures are counted, reported on ``/diagnostics`` and retried every
 ``hardware_retry_s``; they never end the node.
+
+A set-point whose ``header.stamp`` is older than ``max_stamp_age_s`` or more than
+``max_future_stamp_s`` ahead of the node clock is never applied: it counts as no command (the
+watchdog keeps running), per reason on the ``stamps`` status (WARN) and in a throttled WARN log.
+The watchdog figure is measured here, on the monotonic clock: from the arrival of the last
+accepted set-point to the write of the first command at the safe state after a watchdog timeout
+(``setpoint_to_safe_state_s`` on the ``safety`` status, with the number of the timeout it belongs
+to, and one WARN log line per timeout).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -47,7 +57,7 @@ from softinduct_ros.hardware.valves import (
     Mcp4728ValveOutput,
     TopicValveOutput,
 )
-from softinduct_ros.nodes.base import SoftinductNode
+from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
@@ -118,6 +128,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
        min_value=0.001, max_value=6.144),
     _p("sensor_zero_voltage_v", float, 0.5, "transducer voltage at 0 Pa", "V", min_value=0.0, max_value=6.144),
     _p("pressure_rate_hz", float, 50.0, "/pressures rate (ADC scan)", "Hz", min_value=0.1, max_value=200.0),
+    *(replace(spec, read_only=True) for spec in STAMP_PARAMETERS),  # safety limits: fixed at start
 )
 
 
@@ -176,6 +187,11 @@ class PneumaticsNode(SoftinductNode):
         self._safety = PressureSafety(safety_config(values))
         self._pending: NDArray[np.float64] | None = None
         self._pending_stamp: Any = None
+        self._pending_arrival_s = math.nan
+        self._accepted_arrival_s = math.nan
+        self._timed_out_unsafe = False  # a watchdog timeout whose safe state is not written yet
+        self._safe_after_s = math.nan
+        self._safe_after_trip = 0
         self._command_stamp: Any = None
         self._rejected_names = 0
         self._reported_rejections = 0
@@ -228,6 +244,8 @@ class PneumaticsNode(SoftinductNode):
     # --- callbacks ---------------------------------------------------------------------------
 
     def _on_setpoint(self, msg: PressureArray) -> None:
+        if not self.admit_stamp(msg.header.stamp, "pressure set-point"):
+            return  # never applied: counts as no command for the watchdog
         names = tuple(msg.names)
         values = np.asarray(msg.pressure_pa, dtype=float)
         if names != self._names:
@@ -237,6 +255,7 @@ class PneumaticsNode(SoftinductNode):
             else:
                 values = values[[names.index(name) for name in self._names]]
         self._pending, self._pending_stamp = values, msg.header.stamp
+        self._pending_arrival_s = time.monotonic()
         if self._publish_on_setpoint:
             self._tick()
 
@@ -267,9 +286,28 @@ class PneumaticsNode(SoftinductNode):
         output, events = self._safety.step(time.monotonic(), setpoint)
         if setpoint is not None and not any(e in _REJECTIONS for e in events):
             self._command_stamp = stamp
+            self._accepted_arrival_s = self._pending_arrival_s
         if self._safety.state.mode is not SafetyMode.ACTIVE:
             self._command_stamp = None
         self._write(output)
+        self._measure_watchdog(events)
+
+    def _measure_watchdog(self, events: tuple[SafetyEvent, ...]) -> None:
+        """After a watchdog timeout, time the first written command at the safe state (no slew left)."""
+        if SafetyEvent.WATCHDOG_TIMEOUT in events:
+            self._timed_out_unsafe = True
+        if not self._timed_out_unsafe:
+            return
+        if self._safety.state.mode is not SafetyMode.TIMED_OUT:
+            self._timed_out_unsafe = False  # restored (or e-stop, deactivated) before reaching it
+        elif SafetyEvent.SLEW_LIMITED not in events:
+            self._timed_out_unsafe = False
+            self._safe_after_s = time.monotonic() - self._accepted_arrival_s
+            self._safe_after_trip = self._safety.state.count(SafetyEvent.WATCHDOG_TIMEOUT)
+            self.get_logger().warning(
+                f"watchdog: no valid set-point within command_timeout_s "
+                f"{self._safety.config.command_timeout_s} s; safe state ({self._safety.config.safe_state.value}) "
+                f"written {self._safe_after_s * 1e3:.1f} ms after the last accepted set-point arrived")
 
     def _write(self, output: NDArray[np.float64]) -> None:
         self._topic_output.write(output)
@@ -301,6 +339,8 @@ class PneumaticsNode(SoftinductNode):
             level, message = Level.WARN, f"{new_rejections} set-point(s) rejected"
         elif summary.mode is SafetyMode.TIMED_OUT:
             level, message = Level.WARN, "no valid set-point within command_timeout_s: safe state"
+            if self._safe_after_trip:
+                message += f" (written {self._safe_after_s * 1e3:.1f} ms after the last accepted set-point)"
         else:
             level, message = Level.OK, summary.mode.value
         return self.status(
@@ -309,6 +349,7 @@ class PneumaticsNode(SoftinductNode):
             time_since_last_command_s=summary.time_since_valid_command_s,
             interventions=rejections + summary.counts[SafetyEvent.WATCHDOG_TIMEOUT.value],
             rejected_names=self._rejected_names, output_pa=list(summary.output_pa),
+            setpoint_to_safe_state_s=self._safe_after_s, setpoint_to_safe_state_trip=self._safe_after_trip,
             **{f"count_{event}": n for event, n in summary.counts.items()})
 
     def _device_status(self, component: str, link: RetryingDevice[Any]) -> Any:
@@ -318,7 +359,7 @@ class PneumaticsNode(SoftinductNode):
                            consecutive_failures=link.consecutive_failures)
 
     def _publish_status(self) -> None:
-        statuses = [self._safety_status()]
+        statuses = [self._safety_status(), self.stamp_status()]
         for component, link in (("valve_dac", self._dac), ("pressure_adc", self._adc)):
             if link is not None:
                 statuses.append(self._device_status(component, link))

@@ -9,14 +9,18 @@ destroys the nodes and shuts rclpy down.
 
 from __future__ import annotations
 
+import fnmatch
 import re
 import signal
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from types import FrameType
+from typing import Any
 
 import rclpy
+import yaml
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -27,6 +31,7 @@ except ImportError:  # pragma: no cover - other rclpy builds
     RCLError = RuntimeError
 
 from softinduct_ros.errors import SoftinductError
+from softinduct_ros.nodes.parameters import UnknownParameterError
 
 __all__ = ["NodeFactory", "StopRequest", "main_for", "params_files", "run_nodes"]
 
@@ -83,8 +88,39 @@ def _init_error(err: Exception) -> str:
     return re.sub(r",? at /[^\s,]+", "", str(err).splitlines()[0] if str(err) else repr(err))
 
 
+def _flat_keys(section: Mapping[str, Any], prefix: str = "") -> set[str]:
+    keys: set[str] = set()
+    for key, value in section.items():
+        name = f"{prefix}{key}"
+        keys |= _flat_keys(value, f"{name}.") if isinstance(value, Mapping) else {name}
+    return keys
+
+
+def _node_keys(path: str, node_name: str) -> set[str]:
+    """The parameter names a params file gives ``node_name`` (its own and wildcard sections)."""
+    try:
+        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return set()
+    keys: set[str] = set()
+    for section, content in (document or {}).items() if isinstance(document, Mapping) else ():
+        pattern = "/" + str(section).lstrip("/")
+        parameters = content.get("ros__parameters") if isinstance(content, Mapping) else None
+        if isinstance(parameters, Mapping) and (pattern == "/**" or fnmatch.fnmatchcase(node_name, pattern)):
+            keys |= _flat_keys(parameters)
+    return keys
+
+
+def _unknown_key_source(err: UnknownParameterError, files: Sequence[str]) -> str:
+    """Where the unknown names came from: the params files that give them, else the command line."""
+    sources = [path for path in files if set(err.names) & _node_keys(path, err.node_name)]
+    return f"in {', '.join(sources)}" if sources else "from a -p override or the node's constructor"
+
+
 def _config_error(err: SoftinductError, args: Sequence[str]) -> str:
     files = params_files(args)
+    if isinstance(err, UnknownParameterError):
+        return f"{err} ({_unknown_key_source(err, files)})"
     return f"{err} (parameter files: {', '.join(files)})" if files else str(err)
 
 

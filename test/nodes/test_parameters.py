@@ -11,7 +11,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from softinduct_ros.errors import ConfigurationError
-from softinduct_ros.nodes.parameters import ParameterSpec, ParameterTable
+from softinduct_ros.nodes.parameters import ParameterSpec, ParameterTable, UnknownParameterError
 
 SPECS = (
     ParameterSpec("gain", float, 1.0, "proportional gain", unit="N/m", min_value=0.0, max_value=10.0),
@@ -92,3 +92,18 @@ def test_valid_update_is_applied_and_reported(ros_context: Context) -> None:
     assert node.set_parameters([Parameter("gain", value=4.0)])[0].successful
     assert table["gain"] == 4.0
     assert changes == [{"gain"}]
+
+
+def test_undeclared_override_is_refused_with_the_closest_name(ros_context: Context) -> None:
+    with pytest.raises(UnknownParameterError, match=r"node /param_test: unknown parameter 'gian' \(did you mean 'gain'\?\)"):
+        _node(ros_context, [Parameter("gian", value=2.0)])
+
+
+def test_override_without_a_close_match_is_refused_without_a_guess(ros_context: Context) -> None:
+    with pytest.raises(UnknownParameterError, match=r"unknown parameter 'zzz_qqq': the node does not declare it"):
+        _node(ros_context, [Parameter("zzz_qqq", value=1)])
+
+
+def test_parameters_rclpy_declares_itself_are_not_unknown(ros_context: Context) -> None:
+    node, _, _ = _node(ros_context, [Parameter("use_sim_time", value=True)])
+    assert node.get_clock().ros_time_is_active

@@ -4,9 +4,19 @@ from __future__ import annotations
 
 import json
 import subprocess
+import time
 from pathlib import Path
 
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
 from ros_testing import PYTHON, ProcessGroup, wait_for
+
+from softinduct_msgs.msg import PressureArray
+from softinduct_ros.nodes.plant_sim import PlantSimNode
 
 LISTENER = '''
 import json, sys, time
@@ -35,7 +45,9 @@ counts = dict.fromkeys(counts, 0)
 start = time.monotonic()
 first_alpha = list(last["/sim/ground_truth"].position)[0] if last else None
 while time.monotonic() - start < 3.0:
-    command.publish(PressureArray(names=["muscle_1", "muscle_2"], pressure_pa=[0.15e6, 0.05e6]))
+    msg = PressureArray(names=["muscle_1", "muscle_2"], pressure_pa=[0.15e6, 0.05e6])
+    msg.header.stamp = node.get_clock().now().to_msg()  # plant_sim rejects stale / unset stamps
+    command.publish(msg)
     end = time.monotonic() + 0.05
     while time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.01)
@@ -63,3 +75,31 @@ def test_plant_sim_publishes_at_rate_and_follows_the_valve_command(processes: Pr
     assert report["pressures"][0] > 0.1e6
     assert processes.stop(plant) == 0, processes.log(plant)
     assert wait_for(lambda: plant.poll() is not None, timeout_s=5)
+
+
+def test_stale_valve_commands_are_not_applied_and_warned(ros_context: Context) -> None:
+    plant = PlantSimNode(context=ros_context, parameter_overrides=[Parameter("publish_rate_hz", value=100.0)])
+    probe = rclpy.create_node("plant_sim_stamp_probe", context=ros_context)
+    pressures: list[list[float]] = []
+    stamps: list[DiagnosticStatus] = []
+    probe.create_subscription(PressureArray, "/pressures", lambda m: pressures.append(list(m.pressure_pa)),
+                              qos_profile_sensor_data)
+    probe.create_subscription(DiagnosticArray, "/diagnostics", lambda m: stamps.extend(
+        s for s in m.status if s.name == "plant_sim: stamps" and s.level == bytes([1])), 10)
+    command = probe.create_publisher(PressureArray, "/valve_command", qos_profile_sensor_data)
+    executor = SingleThreadedExecutor(context=ros_context)
+    for node in (plant, probe):
+        executor.add_node(node)
+    deadline = time.monotonic() + 20.0
+    try:
+        while time.monotonic() < deadline and not stamps:
+            msg = PressureArray(names=["muscle_1", "muscle_2"], pressure_pa=[0.3e6, 0.3e6])
+            msg.header.stamp.sec = int(time.time()) - 10  # 10 s old
+            command.publish(msg)
+            executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.shutdown()
+        plant.destroy_node()
+        probe.destroy_node()
+    assert stamps and "stale" in stamps[0].message
+    assert pressures and max(max(p) for p in pressures) < 0.05e6  # transducer noise around 0 Pa only

@@ -42,14 +42,30 @@ def test_malicious_setpoints_never_exceed_the_limit_and_are_reported(processes: 
     assert processes.stop(node) == 0, processes.log(node)
 
 
-def test_watchdog_reaches_the_safe_state_within_timeout_plus_20_ms(processes: ProcessGroup) -> None:
+def _watchdog(processes: ProcessGroup) -> tuple[dict, float]:
+    """A set-point, then silence: the probe's result and the node's own figure (s, its monotonic clock)."""
     start_node(processes, "-p", "command_timeout_s:=0.5")
     result = run_probe(processes, "watchdog")
-    print(f"watchdog: safe state {result['delay_s']:.4f} s after the last set-point was sent")
+    print(f"watchdog: safe state {result['delay_s']:.4f} s after the last set-point was sent, "
+          f"{result['safety'].get('setpoint_to_safe_state_s')} s by the node's clock")
     assert result["reached"], result
     assert result["last_held_s"] >= 0.45, result  # the command is held until the timeout
-    assert 0.5 <= result["delay_s"] <= 0.52, result
     assert int(result["safety"]["count_watchdog_timeout"]) >= 1
+    return result, float(result["safety"]["setpoint_to_safe_state_s"])
+
+
+def test_watchdog_holds_the_command_then_reaches_the_safe_state(processes: ProcessGroup) -> None:
+    # Loose bounds: a loaded machine delays timers; the 20 ms bound is the timing test below.
+    result, at_source_s = _watchdog(processes)
+    assert 0.5 <= at_source_s <= 0.75, result
+    assert 0.45 <= result["delay_s"] <= 0.8, result
+
+
+@pytest.mark.timing
+def test_watchdog_reaches_the_safe_state_within_timeout_plus_20_ms(processes: ProcessGroup) -> None:
+    result, at_source_s = _watchdog(processes)
+    assert 0.5 <= at_source_s <= 0.52, result
+    assert 0.5 <= result["delay_s"] <= 0.52, result
 
 
 def test_estop_latches_until_reset_and_lifecycle_vents(processes: ProcessGroup) -> None:

@@ -21,6 +21,9 @@ CASES = {
     "calibration_for_other_channels": ("calibration", ("    channel_names: [bellows_1, bellows_2, bellows_3]\n"
                                        "    actuator_names: [bellows_1, bellows_2, bellows_3]\n"), ["slope_m_per_h"]),
     "wrong_gain_type": ("controller", "    revolute.kp: [1.0, 2.0]\n", ["revolute.kp"]),
+    # rclpy alone would drop an undeclared key silently: the watchdog would stay at its default.
+    "misspelt_key": ("pneumatics", "    command_timout_s: 0.1\n",
+                     ["node /pneumatics", "unknown parameter 'command_timout_s'", "did you mean 'command_timeout_s'?"]),
 }
 
 

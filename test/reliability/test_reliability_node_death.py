@@ -1,8 +1,13 @@
-"""kill -9 each node of the sensing/control chain during a closed-loop run (real processes).
+"""kill -9 each node of the sensing/control chain in turn during a closed-loop run (real processes).
 
-The figure: time from the last ``/pressure_setpoint`` the monitor saw to the first vented
-``/valve_command`` (the controller runs with ``on_stale: silence`` so that upstream deaths
-reach the pneumatics watchdog; venting is one cycle with the fast slew of the overrides).
+The controller runs with ``on_stale: silence`` so that upstream deaths reach the pneumatics
+watchdog; venting is one cycle with the fast slew of the overrides. The figure is measured at
+the source: the pneumatics node reports on ``/diagnostics`` (``setpoint_to_safe_state_s``, on its
+monotonic clock) the time from the arrival of the last accepted set-point to the write of the
+vented command. The default-suite test asserts the behaviour with a loose bound on that figure
+(robust on a loaded machine); the ``timing`` test asserts the issue's bound, watchdog + 20 ms.
+The monitor's own view (last set-point it saw to first vented command it saw) adds its receive
+lag and is only reported.
 """
 
 from __future__ import annotations
@@ -19,7 +24,10 @@ pytestmark = pytest.mark.ros
 
 LIMIT_PA = 0.31e6
 TIMEOUT_S = 0.5  # config/pneumatics.yaml command_timeout_s
+LOOSE_S = 0.25  # default suite: the figure may exceed the watchdog by this much on a loaded machine
+TIGHT_S = 0.02  # timing test: the issue's bound
 VICTIMS = ("ldc1614_reader", "calibration", "joint_estimator", "controller")
+SAFETY = "pneumatics: safety"
 
 
 def _pressurised(monitor: Monitor, since_s: float) -> bool:
@@ -27,50 +35,76 @@ def _pressurised(monitor: Monitor, since_s: float) -> bool:
     return len(monitor.records("/pressure_setpoint", since_s)) > 20 and any(max(r["p"]) > 0 for r in commands[-5:])
 
 
-def _last_setpoint_s(monitor: Monitor, since_s: float) -> float:
-    return max((r["t"] for r in monitor.records("/pressure_setpoint", since_s)), default=since_s)
+def _trip(record: dict) -> int:
+    return int(record["values"].get("setpoint_to_safe_state_trip", "0"))
+
+
+def _source_figure(monitor: Monitor, since_s: float, after_trip: int) -> dict | None:
+    """The first safety status since ``since_s`` carrying a figure of a trip after ``after_trip``."""
+    fresh = [r for r in monitor.diagnostics(SAFETY, since_s) if _trip(r) > after_trip]
+    return fresh[0] if fresh else None
 
 
 def _kill_and_measure(graph: Graph, monitor: Monitor, victim: str) -> dict:
+    trips_before = max((_trip(r) for r in monitor.diagnostics(SAFETY)), default=0)
     proc = graph.procs[victim]
     killed_s = now_s()
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=5)
     # The set-points stop (at once, or after the controller's stale_after_s); then the watchdog.
-    silent = monitor.wait(lambda: now_s() - _last_setpoint_s(monitor, killed_s - 1.0) > 1.5, 10.0)
-    assert silent, graph.logs()
-    last_s = _last_setpoint_s(monitor, killed_s - 1.0)
+    assert monitor.wait(lambda: _source_figure(monitor, killed_s, trips_before) is not None, 15.0), graph.logs()
+    status = _source_figure(monitor, killed_s, trips_before)
+    last_s = max((r["t"] for r in monitor.records("/pressure_setpoint", killed_s - 1.0)), default=killed_s)
     safe_s = safe_after(monitor, last_s)
-    assert safe_s is not None, graph.logs()
-    reasons = [d["message"] for d in monitor.diagnostics("pneumatics: safety", safe_s)]
-    return {"victim": victim, "delay_s": safe_s - last_s, "reasons": reasons,
-            "silent_after_kill_s": last_s - killed_s}
+    return {"victim": victim, "source_s": float(status["values"]["setpoint_to_safe_state_s"]),
+            "reason": status["message"], "level": status["level"],
+            "monitor_s": None if safe_s is None else safe_s - last_s}
 
 
-@pytest.mark.timing
-def test_killing_each_chain_node_vents_within_the_watchdog_and_restart_resumes(processes: ProcessGroup) -> None:
+def _restart(graph: Graph, monitor: Monitor, victim: str) -> float:
+    """Restart ``victim``; seconds until the loop pressurises the muscles again."""
+    restarted_s = now_s()
+    graph.start(victim)
+    assert monitor.wait(lambda: _pressurised(monitor, restarted_s), 60.0), graph.logs()
+    return monitor.records("/pressure_setpoint", restarted_s)[0]["t"] - restarted_s
+
+
+def _kill_in_turn(processes: ProcessGroup) -> list[dict]:
+    """One graph; kill -9 each victim in turn, check the rest keeps running, restart it."""
     monitor = Monitor(processes)
     graph = Graph(processes)
     assert monitor.wait(lambda: _pressurised(monitor, 0.0), 60.0), graph.logs()
-    figures = []
+    results = []
     for victim in VICTIMS:
         result = _kill_and_measure(graph, monitor, victim)
-        figures.append(result)
-        print(f"kill -9 {victim}: vented {result['delay_s'] * 1e3:.1f} ms after the last set-point")
-        assert TIMEOUT_S - 0.01 <= result["delay_s"] <= TIMEOUT_S + 0.02, result
-        assert any("command_timeout_s" in r for r in result["reasons"]), result
-        others = set(graph.procs) - {victim}
-        assert others <= set(graph.running()), graph.logs()
-        restarted_s = now_s()
-        graph.start(victim)
-        assert monitor.wait(lambda since=restarted_s: _pressurised(monitor, since), 60.0), graph.logs()
-        resumed_s = monitor.records("/pressure_setpoint", restarted_s)[0]["t"]
-        record_figure(f"kill -9 {victim} (closed loop)",
-                      "controller silent, pneumatics watchdog vents, /diagnostics WARN 'no valid set-point "
-                      "within command_timeout_s'; other nodes keep running; restart resumes control",
-                      f"vented {result['delay_s'] * 1e3:.1f} ms after the last set-point (limit "
-                      f"{(TIMEOUT_S + 0.02) * 1e3:.0f} ms); control resumed {resumed_s - restarted_s:.1f} s "
-                      "after the restart (process start-up)", "node death")
+        print(f"kill -9 {victim}: {result}")
+        assert set(graph.procs) - {victim} <= set(graph.running()), graph.logs()
+        results.append(result | {"resumed_s": _restart(graph, monitor, victim)})
     commands = monitor.records("/valve_command")
     assert commands and max(max(r["p"]) for r in commands) <= LIMIT_PA
     assert min(min(r["p"]) for r in commands) >= 0.0
+    return results
+
+
+def _record(result: dict) -> None:
+    monitor = "not seen" if result["monitor_s"] is None else f"{result['monitor_s'] * 1e3:.1f} ms"
+    record_figure(f"kill -9 {result['victim']} (closed loop)",
+                  "controller silent, pneumatics watchdog vents, /diagnostics WARN 'no valid set-point within "
+                  "command_timeout_s'; other nodes keep running; restart resumes control, no pressure above the limit",
+                  f"vented {result['source_s'] * 1e3:.1f} ms after the last accepted set-point arrived (measured in "
+                  f"pneumatics; watchdog {TIMEOUT_S * 1e3:.0f} ms, timing limit {(TIMEOUT_S + TIGHT_S) * 1e3:.0f} ms; "
+                  f"monitor saw {monitor}); control resumed {result['resumed_s']:.1f} s after the restart "
+                  "(process start-up)", "node death")
+
+
+def test_killing_each_chain_node_vents_says_why_and_restart_resumes(processes: ProcessGroup) -> None:
+    for result in _kill_in_turn(processes):
+        _record(result)
+        assert TIMEOUT_S <= result["source_s"] <= TIMEOUT_S + LOOSE_S, result
+        assert "command_timeout_s" in result["reason"] and result["level"] >= 1, result
+
+
+@pytest.mark.timing
+def test_node_death_vents_within_the_watchdog_plus_20_ms_measured_at_the_source(processes: ProcessGroup) -> None:
+    results = _kill_in_turn(processes)
+    assert all(TIMEOUT_S <= r["source_s"] <= TIMEOUT_S + TIGHT_S for r in results), results

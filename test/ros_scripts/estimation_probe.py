@@ -1,7 +1,7 @@
 """Test probe for the estimation nodes.
 
 ``estimation_probe.py publish valid|invalid``: publishes InductanceArray scans (muscle_1,
-muscle_2; stamp sec = 1000 + seq, nanosec = 1000 * seq) and matching PressureArray at 50 Hz.
+muscle_2; stamped now, with nanosec = 777 modulo 1000 to mark them) and matching PressureArray at 50 Hz.
 ``estimation_probe.py listen N [valid]``: once N messages of each of /actuator_lengths,
 /joint_states and /joint_estimate arrived (with ``valid``: and a valid /joint_estimate, which
 needs the estimator to have matched the /pressures publisher), prints the last N of each as
@@ -19,6 +19,8 @@ from sensor_msgs.msg import JointState
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, JointEstimate, PressureArray
 
+#: nanosec % 1000 of every scan stamp the probe sends (so outputs can be traced to a scan).
+SCAN_STAMP_MARK_NS = 777
 SCANS = {
     "valid": ([6.5e-6, 6.5e-6], [0, 0]),
     "invalid": ([9.0e-6, math.nan], [0, InductanceArray.ERROR_OVER_RANGE]),
@@ -39,7 +41,8 @@ def publish(kind: str) -> None:
         pressures.publish(p)
         msg = InductanceArray(channel_names=["muscle_1", "muscle_2"], data_codes=[1, 2],
                               frequency_hz=[3e6, 3e6], inductance_h=inductance, error_flags=flags, sequence=seq)
-        msg.header.stamp.sec, msg.header.stamp.nanosec = 1000 + seq, 1000 * seq
+        msg.header.stamp = node.get_clock().now().to_msg()
+        msg.header.stamp.nanosec = msg.header.stamp.nanosec // 1000 * 1000 + SCAN_STAMP_MARK_NS
         scans.publish(msg)
         count[0] += 1
 

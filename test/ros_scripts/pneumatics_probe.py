@@ -52,7 +52,9 @@ class Probe:
     def _send(self) -> None:
         if self.payload is not None:
             names, values = self.payload
-            self.setpoint_pub.publish(PressureArray(names=names, pressure_pa=values))
+            msg = PressureArray(names=names, pressure_pa=values)
+            msg.header.stamp = self.node.get_clock().now().to_msg()
+            self.setpoint_pub.publish(msg)
             self.last_send_s = time.monotonic()
 
     def spin(self, seconds: float, until: Callable[[], bool] = lambda: False) -> bool:
