@@ -5,6 +5,8 @@ Layout: the pure cores (``ldc1614``, ``models``, ``sim``, ``estimation``, ``cont
 ``softinduct`` command.
 """
 
-__all__ = ["__version__"]
+__all__ = ["PACKAGE", "__version__"]
 
 __version__ = "0.1.0"
+#: The ROS package (and Python distribution) name.
+PACKAGE = "softinduct_ros"

@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from softinduct_ros import PACKAGE
 from softinduct_ros.cli import launch as launch_command
 from softinduct_ros.cli.output import emit
 from softinduct_ros.cli.simulate import default_params_file, write_calibration
@@ -36,8 +37,6 @@ from softinduct_ros.launching.executables import PackageIndex
 from softinduct_ros.sim.protocols import BedKind, ProtocolKind
 
 __all__ = ["GraphExperiment", "register", "run_graph_experiment", "run_parameters"]
-
-PACKAGE = "softinduct_ros"
 
 
 @dataclass(frozen=True)

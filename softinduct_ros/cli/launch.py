@@ -19,6 +19,7 @@ import shlex
 import tempfile
 from pathlib import Path
 
+from softinduct_ros import PACKAGE
 from softinduct_ros.errors import ConfigurationError
 from softinduct_ros.launching.executables import PackageIndex
 from softinduct_ros.launching.launch_file import (
@@ -141,7 +142,8 @@ def _process_specs(description: LaunchDescription, directory: Path) -> list[Proc
                         environment=node.environment,
                         shutdown_on_exit=node.on_exit is OnExit.SHUTDOWN,
                         respawn=node.respawn,
-                        respawn_delay_s=node.respawn_delay_s)
+                        respawn_delay_s=node.respawn_delay_s,
+                        defer_sigint=node.executable.package == PACKAGE)
             for node in description.nodes]
 
 

@@ -16,13 +16,14 @@ import os
 import shlex
 import sys
 
+from softinduct_ros import PACKAGE
 from softinduct_ros.errors import ConfigurationError
 from softinduct_ros.launching.errors import LaunchError
 from softinduct_ros.launching.executables import PackageIndex
 
 __all__ = ["DEFAULT_PACKAGE", "register", "resolve_command"]
 
-DEFAULT_PACKAGE = "softinduct_ros"
+DEFAULT_PACKAGE = PACKAGE
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

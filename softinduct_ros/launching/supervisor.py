@@ -59,6 +59,11 @@ class ProcessSpec:
         shutdown_on_exit: when it ends by itself, the whole launch shuts down.
         respawn: restart it when it ends (not while shutting down).
         respawn_delay_s: wait before restarting [s].
+        defer_sigint: start it with SIGINT blocked, for programs that unblock it once their
+            handler is in place (softinduct's node runtime does): a launch stopped while such a
+            node is still importing then stops it cleanly instead of with a KeyboardInterrupt
+            traceback. Other programs must not get it (they would never see SIGINT; SIGTERM
+            still reaches them).
     """
 
     label: str
@@ -67,6 +72,7 @@ class ProcessSpec:
     shutdown_on_exit: bool = False
     respawn: bool = False
     respawn_delay_s: float = 0.0
+    defer_sigint: bool = False
 
 
 @dataclass(frozen=True)
@@ -147,10 +153,13 @@ def _classify(returncode: int, signals_sent: int) -> ExitKind:
     return ExitKind.EXITED if returncode == 0 else ExitKind.FAILED
 
 
-def _die_with_parent(parent_pid: int) -> Callable[[], None]:
-    """preexec_fn: SIGTERM this child when the launcher dies (Linux), even by SIGKILL."""
+def _child_setup(parent_pid: int, defer_sigint: bool) -> Callable[[], None]:
+    """preexec_fn: SIGTERM this child when the launcher dies (Linux), even by SIGKILL; block SIGINT
+    when ``defer_sigint`` (see :class:`ProcessSpec`)."""
 
     def setup() -> None:
+        if defer_sigint:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         if _PRCTL is not None:
             _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
             if os.getppid() != parent_pid:
@@ -306,7 +315,7 @@ class Supervisor:
             proc = subprocess.Popen(
                 list(child.spec.argv), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                 env=env, start_new_session=True,
-                preexec_fn=_die_with_parent(os.getpid()))  # noqa: PLW1509 - one prctl call, no locks
+                preexec_fn=_child_setup(os.getpid(), child.spec.defer_sigint))  # noqa: PLW1509 - no locks taken
         except OSError as err:
             self._say(f"{child.spec.label}: could not start {child.spec.argv[0]}: {err}")
             child.outcome = ProcessOutcome(child.spec.label, None, None, ExitKind.NOT_STARTED)

@@ -66,6 +66,9 @@ def _install_signal_handlers(stop: StopRequest) -> None:
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+    # A launcher may start us with SIGINT blocked until this handler exists (ProcessSpec.defer_sigint):
+    # a Ctrl-C that arrived while we were importing is delivered now, to the handler.
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _close_node(node: Node) -> None:

@@ -146,3 +146,18 @@ def test_duplicate_labels_are_refused() -> None:
 def test_invalid_timeouts_are_refused(value: float) -> None:
     with pytest.raises(SupervisorError, match="sigterm_timeout_s"):
         ShutdownTimeouts(sigterm_timeout_s=value)
+
+
+# Imports slowly (0.5 s), then installs its SIGINT handler and unblocks SIGINT as the node runtime does.
+SLOW_STARTER = (sys.executable, "-S", "-c", "import signal, sys, time; time.sleep(0.5); "
+                "signal.signal(signal.SIGINT, lambda *_: sys.exit(0)); "
+                "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT}); "
+                "time.sleep(30)")
+
+
+def test_defer_sigint_holds_a_stop_until_the_child_has_its_handler() -> None:
+    specs = [ProcessSpec("node", SLOW_STARTER, defer_sigint=True),
+             ProcessSpec("reference", ("sh", "-c", "sleep 0.1"), shutdown_on_exit=True)]
+    result, _, err = _run(specs, ShutdownTimeouts(sigterm_timeout_s=5.0, sigkill_timeout_s=1.0))
+    # Without defer_sigint the SIGINT would land in the 0.5 s import sleep: a KeyboardInterrupt traceback.
+    assert _kinds(result)["node"] is ExitKind.STOPPED and "Traceback" not in err, err
