@@ -125,7 +125,7 @@ def _same_lengths(values: Mapping[str, Any]) -> str | None:
     for name in ("tank_capacitance_f", "inductance_min_h", "inductance_max_h"):
         if len(values[name]) != n:
             return f"{name} has {len(values[name])} entries for {n} channel_names"
-    if values["sim_inductance_h"] and len(values["sim_inductance_h"]) != n:
+    if values["backend"] == "sim" and values["sim_inductance_h"] and len(values["sim_inductance_h"]) != n:
         return f"sim_inductance_h has {len(values['sim_inductance_h'])} entries for {n} channel_names"
     for low, high in zip(values["inductance_min_h"], values["inductance_max_h"], strict=True):
         if low > high:

@@ -165,7 +165,7 @@ def _check(values: Mapping[str, Any]) -> str | None:
         return f"base_pressure_pa needs 1 or {n} values, got {len(values['base_pressure_pa'])}"
     if values["backend"] == "mcp4728" and n > 4:
         return f"backend mcp4728 drives at most 4 actuators, got {n}"
-    if values["adc_channels"] and len(values["adc_channels"]) != n:
+    if values["pressure_backend"] == "ads1115" and values["adc_channels"] and len(values["adc_channels"]) != n:
         return f"adc_channels needs {n} values (one per actuator), got {len(values['adc_channels'])}"
     try:
         safety_config(values)
