@@ -194,7 +194,8 @@ class PlantSimNode(SoftinductNode):
     def _publish(self, obs: Observation) -> None:
         stamp = self._stamp(obs.time_s)
         n = len(self._names)
-        inductance = InductanceArray(channel_names=self._names, data_codes=[0] * n, frequency_hz=[math.nan] * n,
+        inductance = InductanceArray(channel_names=list(self.bed.channel_names), data_codes=[0] * n,
+                                     frequency_hz=[math.nan] * n,
                                      inductance_h=[float(v) for v in obs.coil_inductance_h],
                                      error_flags=[0] * n, sequence=self._stats["steps"] % 2**32)
         pressures = PressureArray(names=self._names, pressure_pa=[float(v) for v in obs.pressure_pa])

@@ -28,17 +28,21 @@ class PneumaticBed:
 
     Args:
         pneumatics: the regulator and chamber parameters.
-        actuator_names: actuator (= inductance channel) names.
+        actuator_names: actuator names (valve commands and pressures).
         integration_step_s: longest internal integration step (s).
         seed: seed of the bed's numpy Generator (noise of every sensor).
+        channel_names: name of the coil on each actuator, as its reader channel and the
+            calibrations call it (default: the actuator names).
     """
 
     actuator_names: tuple[str, ...]
+    channel_names: tuple[str, ...]
     truth_names: tuple[str, ...]
 
     def __init__(self, pneumatics: PneumaticConfig, actuator_names: tuple[str, ...], integration_step_s: float,
-                 seed: int | None) -> None:
+                 seed: int | None, channel_names: tuple[str, ...] | None = None) -> None:
         self.actuator_names = actuator_names
+        self.channel_names = channel_names or actuator_names
         self.pneumatics = PneumaticChannels(pneumatics, len(actuator_names))
         self.integration_step_s = integration_step_s
         self.rng = np.random.default_rng(seed)

@@ -34,7 +34,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from softinduct_ros.models.bellows import SEED_JOINT, BellowsJointGeometry, JointInductanceTable, section_transform
+from softinduct_ros.models.bellows import (
+    SEED_CHANNELS,
+    SEED_JOINT,
+    BellowsJointGeometry,
+    JointInductanceTable,
+    section_transform,
+)
 from softinduct_ros.sim.bed import PneumaticBed
 from softinduct_ros.sim.checks import require_in_range, require_non_negative, require_positive
 from softinduct_ros.sim.friction import play_friction_scalar
@@ -219,7 +225,8 @@ class BellowsJoint(PneumaticBed):
     def __init__(self, config: BellowsConfig = BellowsConfig(), seed: int | None = 0,
                  inductance_table: JointInductanceTable | None = None) -> None:
         names = ("bellows_1", "bellows_2", "bellows_3", "bellows_4")
-        super().__init__(config.pneumatics, names, config.integration_step_s, seed)
+        super().__init__(config.pneumatics, names, config.integration_step_s, seed,
+                         channel_names=tuple(channel.name for channel in SEED_CHANNELS))
         self.config = config
         self.inductance_table = inductance_table or JointInductanceTable(
             config.geometry, n_grid=config.table_grid_points)

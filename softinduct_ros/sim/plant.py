@@ -2,7 +2,8 @@
 
 A bed is stepped with valve commands (pressure setpoints, gauge Pa, one per actuator) and returns
 an :class:`Observation`. Actuator ``i`` is inductance channel ``i``: the coil (Smart Braid or
-bellows circuit) on actuator ``i`` is ``coil_inductance_h[i]``, in the order of ``actuator_names``.
+bellows circuit) on actuator ``i`` is ``coil_inductance_h[i]``, in the order of ``actuator_names``,
+and its reader channel is called ``channel_names[i]``.
 """
 
 from __future__ import annotations
@@ -69,6 +70,8 @@ class PlantModel(Protocol):
     """The interface the runner, the ROS node and closed-loop controllers use."""
 
     actuator_names: tuple[str, ...]
+    #: coil (reader channel) name of each actuator, e.g. the bellows circuits ``L_1a`` ... ``L_4b``.
+    channel_names: tuple[str, ...]
     truth_names: tuple[str, ...]
 
     @property

@@ -87,6 +87,7 @@ class BagRecorder:
         for topic, msgtype in RECORDED_TOPICS.items():
             self._writer.add_topic(topic, msgtype)
         self._names = list(bed.actuator_names)
+        self._channels = list(bed.channel_names)
         self._latest_h = np.full(len(self._names), math.nan)
         self._clock = SimulatedClock(bed.time_s)
         self._chip = self._build_chip(bed, seed)
@@ -129,7 +130,7 @@ class BagRecorder:
 
     def _write_inductance(self, scan: Scan, time_s: float) -> None:
         message = self._store.types[RECORDED_TOPICS["/inductance"]](
-            header=_stamp(self._store, time_s), channel_names=self._names,
+            header=_stamp(self._store, time_s), channel_names=self._channels,
             data_codes=np.asarray(scan.codes, dtype=np.uint32), frequency_hz=np.asarray(scan.frequency_hz),
             inductance_h=np.asarray(scan.inductance_h), error_flags=np.asarray(scan.error_flags, dtype=np.uint8),
             sequence=self._sequence % 2**32,

@@ -47,6 +47,11 @@ def test_coils_see_the_bend(bed: BellowsJoint) -> None:
     assert np.all(np.isfinite(bent))
 
 
+def test_coil_channels_are_named_after_the_seed_circuits(bed: BellowsJoint) -> None:
+    assert bed.channel_names == ("L_1a", "L_2a", "L_3b", "L_4b")  # §6.4.1; circuit i on bellows i
+    assert bed.actuator_names == ("bellows_1", "bellows_2", "bellows_3", "bellows_4")
+
+
 def test_planar_chain_of_a_straight_joint_is_a_straight_line() -> None:
     chain = planar_chain(np.array(0.0), np.array(0.0), 0.1, 0.38)
     assert chain.tolist() == pytest.approx([0.0, 0.2, 0.0, 0.39, 0.0, 0.58])
