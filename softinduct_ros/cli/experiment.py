@@ -34,6 +34,7 @@ from softinduct_ros.experiments.calibrate_bed import collect_sweep
 from softinduct_ros.experiments.errors import ExperimentError
 from softinduct_ros.experiments.report import plot_tracking, report_from_bag, summary
 from softinduct_ros.launching.executables import PackageIndex
+from softinduct_ros.paramfile import dump_parameters
 from softinduct_ros.sim.protocols import BedKind, ProtocolKind
 
 __all__ = ["GraphExperiment", "register", "run_graph_experiment", "run_parameters"]
@@ -118,7 +119,7 @@ def run_graph_experiment(run: GraphExperiment) -> dict[str, Any]:
     run_dir.mkdir(parents=True)
     calibration = _calibration_file(run, run_dir)
     params = run_dir / "params.yaml"
-    params.write_text(yaml.safe_dump(run_parameters(calibration, base, run.node_overrides), sort_keys=False),
+    params.write_text(dump_parameters(run_parameters(calibration, base, run.node_overrides)),
                       encoding="utf-8")
     print(f"[experiment] calibration {calibration}; run parameters {params}", flush=True)
     arguments = {"params": str(params), "steps": str(run.steps), "step_duration_s": str(run.step_duration_s),

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from softinduct_ros.errors import InputFileError, SoftinductError
-from softinduct_ros.launching.launch_file import nest_parameters
+from softinduct_ros.paramfile import dump_parameters, nest_parameters
 
 if TYPE_CHECKING:
     from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -246,7 +246,7 @@ def _dump(args: argparse.Namespace) -> int:
     with _client(args) as client:
         names = client.names()
         document = dump_document(client.target, names, client.values(names) if names else [])
-    text = yaml.safe_dump(document, default_flow_style=False, sort_keys=True)
+    text = dump_parameters(document, sort_keys=True)
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
     else:

@@ -48,6 +48,7 @@ from softinduct_ros.launching.errors import LaunchError, LaunchFileError
 from softinduct_ros.launching.executables import Executable, PackageIndex
 from softinduct_ros.launching.substitution import SubstitutionContext, substitute
 from softinduct_ros.launching.yaml_lines import LocatedList, LocatedMap, load_located
+from softinduct_ros.paramfile import dump_parameters, nest_parameters
 
 __all__ = [
     "BUILTIN_ARGUMENTS",
@@ -59,7 +60,6 @@ __all__ = [
     "Output",
     "declared_arguments",
     "load_launch_file",
-    "nest_parameters",
 ]
 
 Scalar = bool | int | float | str
@@ -121,24 +121,6 @@ def _format_scalar(value: Scalar) -> str:
     return "'" + value.replace("'", "''") + "'"
 
 
-def nest_parameters(parameters: Mapping[str, Any]) -> dict[str, Any]:
-    """Group dotted names as ROS parameter files do: ``{"pid.kp": 1}`` -> ``{"pid": {"kp": 1}}``.
-
-    Tuples become lists. A name that is both a value and a group (``a`` and ``a.b``) keeps its
-    dotted form at the top level, which ROS reads the same way.
-    """
-    nested: dict[str, Any] = {}
-    for name, value in sorted(parameters.items()):
-        *groups, leaf = name.split(".")
-        target: Any = nested
-        for group in groups:
-            target = target.setdefault(group, {}) if isinstance(target, dict) else None
-        if not isinstance(target, dict) or leaf in target:
-            target, leaf = nested, name
-        target[leaf] = list(value) if isinstance(value, tuple) else value
-    return nested
-
-
 @dataclass(frozen=True)
 class NodeLaunch:
     """One node to start, with everything resolved.
@@ -197,7 +179,7 @@ class NodeLaunch:
         if content is None:
             return None
         path = directory / f"{self.label}.params.yaml"
-        path.write_text(yaml.safe_dump(content, default_flow_style=False, sort_keys=False), encoding="utf-8")
+        path.write_text(dump_parameters(content), encoding="utf-8")
         return path
 
     def command_line(self, generated_parameter_file: Path | None = None) -> tuple[str, ...]:

@@ -9,18 +9,14 @@ destroys the nodes and shuts rclpy down.
 
 from __future__ import annotations
 
-import fnmatch
 import re
 import signal
 import sys
 import threading
-from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
+from collections.abc import Callable, Sequence
 from types import FrameType
-from typing import Any
 
 import rclpy
-import yaml
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -32,6 +28,7 @@ except ImportError:  # pragma: no cover - other rclpy builds
 
 from softinduct_ros.errors import SoftinductError
 from softinduct_ros.nodes.parameters import UnknownParameterError
+from softinduct_ros.paramfile import read_node_parameters
 
 __all__ = ["NodeFactory", "StopRequest", "main_for", "params_files", "run_nodes"]
 
@@ -91,27 +88,12 @@ def _init_error(err: Exception) -> str:
     return re.sub(r",? at /[^\s,]+", "", str(err).splitlines()[0] if str(err) else repr(err))
 
 
-def _flat_keys(section: Mapping[str, Any], prefix: str = "") -> set[str]:
-    keys: set[str] = set()
-    for key, value in section.items():
-        name = f"{prefix}{key}"
-        keys |= _flat_keys(value, f"{name}.") if isinstance(value, Mapping) else {name}
-    return keys
-
-
 def _node_keys(path: str, node_name: str) -> set[str]:
     """The parameter names a params file gives ``node_name`` (its own and wildcard sections)."""
     try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError):
+        return set(read_node_parameters(path, node_name))
+    except SoftinductError:
         return set()
-    keys: set[str] = set()
-    for section, content in (document or {}).items() if isinstance(document, Mapping) else ():
-        pattern = "/" + str(section).lstrip("/")
-        parameters = content.get("ros__parameters") if isinstance(content, Mapping) else None
-        if isinstance(parameters, Mapping) and (pattern == "/**" or fnmatch.fnmatchcase(node_name, pattern)):
-            keys |= _flat_keys(parameters)
-    return keys
 
 
 def _unknown_key_source(err: UnknownParameterError, files: Sequence[str]) -> str:

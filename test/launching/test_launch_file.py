@@ -14,7 +14,6 @@ from softinduct_ros.launching.launch_file import (
     OnExit,
     declared_arguments,
     load_launch_file,
-    nest_parameters,
 )
 
 
@@ -272,8 +271,3 @@ def test_choices_are_enforced(tmp_path: Path, index: PackageIndex) -> None:
     path = _write(tmp_path, "a.launch.yaml", "launch:\n- arg: {name: mode, default: sim, choices: [{value: sim}, {value: hw}]}\n")
     with pytest.raises(LaunchFileError, match="'mode' = 'fake' is not one of sim, hw"):
         _load(path, index, mode="fake")
-
-
-def test_nest_parameters_groups_dotted_names() -> None:
-    assert nest_parameters({"pid.kp": 1.0, "pid.limits": (1, 2), "rate": 3}) == {
-        "pid": {"kp": 1.0, "limits": [1, 2]}, "rate": 3}
