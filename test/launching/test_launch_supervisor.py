@@ -149,10 +149,10 @@ def test_invalid_timeouts_are_refused(value: float) -> None:
 
 
 # Imports slowly (0.5 s), then installs its SIGINT handler and unblocks SIGINT as the node runtime does.
-SLOW_STARTER = (sys.executable, "-S", "-c", "import signal, sys, time; time.sleep(0.5); "
-                "signal.signal(signal.SIGINT, lambda *_: sys.exit(0)); "
-                "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT}); "
-                "time.sleep(30)")
+SLOW_STARTER = (sys.executable, "-S", "-c", ("import signal, sys, time; time.sleep(0.5); "
+                                            "signal.signal(signal.SIGINT, lambda *_: sys.exit(0)); "
+                                            "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT}); "
+                                            "time.sleep(30)"))
 
 
 def test_defer_sigint_holds_a_stop_until_the_child_has_its_handler() -> None:
