@@ -130,7 +130,7 @@ def run_graph_experiment(run: GraphExperiment) -> dict[str, Any]:
         raise ExperimentError(f"the launch ended with status {status} and left no closed bag in {bag}")
     report, extras = report_from_bag(bag)
     plot = run_dir / "tracking.png"
-    plot_tracking(plot, extras["series"])
+    plot_tracking(plot, extras["series"], extras["estimate_series"])
     result = summary(report, extras)
     result.update({"launch_exit_status": status, "bag": str(bag), "plot": str(plot), "parameters": str(params),
                    "calibration": str(calibration)})

@@ -32,7 +32,7 @@ def _run(args: argparse.Namespace) -> int:
     report, extras = report_from_bag(args.bag, truth)
     result = summary(report, extras)
     if args.plot is not None:
-        plot_tracking(args.plot, extras["series"])
+        plot_tracking(args.plot, extras["series"], extras["estimate_series"])
         result["plot"] = str(args.plot)
     if args.json:
         emit(result, as_json=True)

@@ -1,7 +1,8 @@
 """Tracking report of a recorded experiment: the seed's metrics from a bag (no rclpy).
 
 Reads ``/joint_reference`` and ``/sim/ground_truth`` (sensor_msgs/JointState) and, when present,
-``/valve_command`` (peak pressure) and ``/joint_estimate`` (actuator forces: preload statistics).
+``/valve_command`` (peak pressure) and ``/joint_estimate`` (the estimate that was fed back, for the
+plot, and the actuator forces: preload statistics).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ __all__ = ["plot_tracking", "report_from_bag", "summary"]
 
 REFERENCE_TOPIC = "/joint_reference"
 TRUTH_TOPIC = "/sim/ground_truth"
+ESTIMATE_TOPIC = "/joint_estimate"
 
 
 def _joint_states(reader: BagReader, topic: str) -> tuple[np.ndarray, list[str], np.ndarray]:
@@ -57,6 +59,25 @@ def _preload_n(reader: BagReader) -> dict[str, float]:
     return {"preload_mean_n": float(minima.mean()), "preload_max_n": float(minima.max())}
 
 
+def _estimate_series(reader: BagReader, names: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(t, position)`` of ``/joint_estimate`` for the reference's joints (NaN where invalid)."""
+    if ESTIMATE_TOPIC not in reader.topics:
+        return None
+    times, rows = [], []
+    for _, msg in reader.decoded([ESTIMATE_TOPIC]):
+        joints = list(msg.joint_names)
+        columns = [joints.index(n) for n in names] if set(names) <= set(joints) else list(range(len(names)))
+        position = np.asarray(msg.position, dtype=float)
+        valid = np.asarray(msg.valid, dtype=bool)
+        if position.size < len(names):
+            continue
+        ok = valid[columns] if valid.size == position.size else np.ones(len(columns), dtype=bool)
+        row = np.where(ok, position[columns], np.nan)
+        times.append(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+        rows.append(row)
+    return (np.asarray(times), np.vstack(rows)) if rows else None
+
+
 def report_from_bag(bag: Path, truth_names: list[str] | None = None) -> tuple[TrackingReport, dict[str, Any]]:
     """Compute the tracking report of ``bag`` and the extra figures (peak pressure, preload)."""
     with BagReader(bag) as reader:
@@ -64,6 +85,7 @@ def report_from_bag(bag: Path, truth_names: list[str] | None = None) -> tuple[Tr
         t_true, true_names, true = _joint_states(reader, TRUTH_TOPIC)
         columns = _columns(true_names, truth_names or ref_names, TRUTH_TOPIC)
         extras = {"max_valve_pressure_pa": _peak_pressure_pa(reader), **_preload_n(reader)}
+        extras["estimate_series"] = _estimate_series(reader, ref_names)
     report = tracking_report(t_ref, ref, t_true, true[:, columns])
     extras["series"] = (t_ref, ref, t_true, true[:, columns])
     return report, extras
@@ -87,7 +109,9 @@ def summary(report: TrackingReport, extras: dict[str, Any]) -> dict[str, Any]:
     return result
 
 
-def plot_tracking(path: Path, series: tuple[np.ndarray, ...]) -> None:
+def plot_tracking(path: Path, series: tuple[np.ndarray, ...],
+                  estimate: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    """PNG of reference, estimate (when recorded) and ground truth against time, in degrees."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,6 +121,8 @@ def plot_tracking(path: Path, series: tuple[np.ndarray, ...]) -> None:
     origin = min(t_ref[0], t_true[0])
     fig, ax = plt.subplots(figsize=(10, 4))
     ax.step(t_ref - origin, np.degrees(ref), where="post", label="reference")
+    if estimate is not None:
+        ax.plot(estimate[0] - origin, np.degrees(estimate[1]), label="estimate", linewidth=0.8)
     ax.plot(t_true - origin, np.degrees(true), label="ground truth", linewidth=0.8)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint angle [deg]")

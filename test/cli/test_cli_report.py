@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from softinduct_ros.bags import BagWriter
+from softinduct_ros.bags import BagReader, BagWriter
 from softinduct_ros.bags.typestore import default_typestore
 from softinduct_ros.cli.main import main
+from softinduct_ros.experiments.report import report_from_bag
 
 STEP_S = 2.0
 LEVELS_RAD = (0.2, -0.3, 0.1)
@@ -66,3 +67,32 @@ def test_report_of_a_non_bag_is_one_error_line(tmp_path: Path, capsys: pytest.Ca
     assert main(["report", str(tmp_path / "junk.mcap")]) == 1
     err = capsys.readouterr().err
     assert err.startswith("ERROR:") and len(err.strip().splitlines()) == 1
+
+
+def test_the_recorded_estimate_is_read_for_the_plot_invalid_as_nan(tmp_path: Path) -> None:
+    bag = tmp_path / "run"
+    _write_experiment(bag, steady_error_rad=0.0)
+    store = default_typestore()
+    estimate_type = "softinduct_msgs/msg/JointEstimate"
+    with BagWriter(bag.with_name("with_estimate")) as writer:
+        for topic, msgtype in (("/joint_reference", "sensor_msgs/msg/JointState"),
+                               ("/sim/ground_truth", "sensor_msgs/msg/JointState"), ("/joint_estimate", estimate_type)):
+            writer.add_topic(topic, msgtype)
+        with BagReader(bag) as reader:
+            for message in reader.messages():
+                writer.write(message.topic, message.data, message.log_time_ns)
+        for k, (position, valid) in enumerate(((0.2, True), (0.25, False), (0.3, True))):
+            time = store.types["builtin_interfaces/msg/Time"](sec=101, nanosec=k * 1000)
+            msg = store.types[estimate_type](
+                header=store.types["std_msgs/msg/Header"](stamp=time, frame_id=""), mode="revolute",
+                joint_names=["alpha"], position=np.array([position]), velocity=np.array([0.0]),
+                valid=np.array([valid]), actuator_names=[], actuator_position=np.array([], float),
+                actuator_force_n=np.array([], float), connection_stretch_m=np.array([], float),
+                actuator_healthy=np.array([], bool), u_a=0.0, v_a=0.0, u_b=0.0, v_b=0.0,
+                lateral_offset_x_m=0.0, lateral_offset_y_m=0.0, status_message="")
+            writer.write("/joint_estimate", bytes(store.serialize_cdr(msg, estimate_type)), round(101e9) + k)
+    _, extras = report_from_bag(bag.with_name("with_estimate"))
+    times, positions = extras["estimate_series"]
+    np.testing.assert_allclose(times, [101.0, 101.000001, 101.000002])
+    np.testing.assert_array_equal(positions[:, 0], [0.2, np.nan, 0.3])
+    assert report_from_bag(bag)[1]["estimate_series"] is None
