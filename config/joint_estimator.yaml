@@ -23,6 +23,7 @@ joint_estimator:
     fault_threshold_rad: 0.08727           # 5 deg
     fault_persistence_s: 0.1
     fault_recovery_s: 1.0
+    fault_min_pressure_pa: 80000.0         # revolute: judge only with both muscles pressurised (taut cables)
     # Revolute joint (Tables 5.1, 5.2; r = 25.4 mm)
     neutral_length_m: [0.236179, 0.241642]
     compliance_m_per_n: [5.47e-05, 0.00011]
@@ -43,3 +44,6 @@ joint_estimator:
     # Bellows joint
     cable_length_m: 0.197
     range_margin_fraction: 0.05
+    # header-stamp freshness (node clock; /clock under use_sim_time): older or future input is rejected
+    max_stamp_age_s: 0.5            # oldest accepted input stamp [s] (0: no age check)
+    max_future_stamp_s: 0.05        # most a stamp may be ahead of the node clock [s] (0: no check)

@@ -17,16 +17,22 @@ joint_estimator:
     mode: revolute
     joint_names: [alpha]
     sample_rate_hz: 1000.0
-    # Off here as in the in-process chain: with vented muscles the cables are slack, the two
-    # per-muscle angles disagree by ~130 deg, both get flagged, the controller holds 0 Pa and the
-    # loop never starts (seen in the graph). The check needs a pressure gate before it is on here.
-    fault_detection: false
+    # Redundancy check on, judged only while both muscles are above 0.08 MPa (slack cables below
+    # make the two angles disagree without a faulty sensor; softinduct_ros/estimation/faults.py).
+    fault_detection: true
+    fault_min_pressure_pa: 80000.0
 controller:
   ros__parameters:
     mode: revolute_pid              # the seed's scheme (Eqs 5.6-5.8); revolute_joint: joint-level
     feedback: estimate              # estimate (Smart Braids) | ground_truth (encoder)
-    joint_names: [alpha]
-    rate_hz: 250.0                  # the seed's 250 Hz pressure loop [Hz]
+    joint_names: [alpha]            # reference and estimate
+    ground_truth_names: [alpha_encoder]   # feedback: ground_truth reads the encoder (Eq 5.9), not the exact angle
+    # 0: one cycle per estimate (~500-1000/s) instead of the seed's 250 Hz timer. In the composed
+    # process (EventsExecutor, reader at 1 kHz) the 250 Hz timer was starved on this 2-core machine:
+    # 0-33 set-points/s reached the valves, the pneumatics watchdog vented, and the loop broke down
+    # (32 deg steady RMS over 3 steps); per estimate: 0.92 deg. In-process the rate makes no
+    # difference (0.51 deg at 250 Hz and at 1 kHz, same 3 steps).
+    rate_hz: 0.0
 pneumatics:
   ros__parameters:
     backend: sim

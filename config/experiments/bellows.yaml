@@ -186,7 +186,7 @@ controller:
   ros__parameters:
     mode: bellows_rate
     rate_hz: 66.66666666666667
-    actuator_names: &id001
+    actuator_names:
     - bellows_1
     - bellows_2
     - bellows_3
@@ -196,7 +196,11 @@ controller:
       kp_per_s: 2.0
 pneumatics:
   ros__parameters:
-    actuator_names: *id001
+    actuator_names:
+    - bellows_1
+    - bellows_2
+    - bellows_3
+    - bellows_4
     max_pressure_pa:
     - 410000.0
     - 410000.0

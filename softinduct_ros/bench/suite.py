@@ -10,8 +10,10 @@ measured in the same run and the ratio):
 - ``reader``: scan rate vs the datasheet limit for 1/2/4 channels (driver on the emulated bus,
   :mod:`.ldc1614`, and through the node), bus transfers per scan, the isolated one-hop latency;
 - ``recorder``: write path msg/s and MB/s (:mod:`.bag_writer`, vs rosbags' writer) and what the
-  node recorded in the graph run, with loss against the probe;
-- ``models``: bellows fast path vs reference (:mod:`.bellows`), simulator real-time factors (:mod:`.sim`).
+  node recorded in the graph run, with loss against the probe; ``bag reprocess`` throughput
+  (:mod:`.reprocess`);
+- ``models``: bellows fast path vs reference (:mod:`.bellows`), simulator real-time factors (:mod:`.sim`),
+  per-message core cost (:mod:`.pipeline`).
 
 Pure (no rclpy): ROS runs in child processes.
 """
@@ -31,7 +33,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from softinduct_ros.bench import bag_writer, bellows, graph, ldc1614, sim
+from softinduct_ros.bench import bag_writer, bellows, graph, ldc1614, pipeline, reprocess, sim
 from softinduct_ros.bench.graph import Deployment, GraphConfig
 from softinduct_ros.bench.machine import describe_machine, load_average
 from softinduct_ros.errors import ConfigurationError
@@ -245,9 +247,18 @@ def run_recorder_section(options: SuiteOptions, runs: dict[str, dict[str, Any]])
     key = best_run(runs)
     if key is not None and runs[key]["bag"]:
         figures += recorder_node_figures(runs[key], key)
-    figures.append(figure("softinduct bag reprocess throughput", math.nan, "msg/s", "not available: the "
-                          "command does not exist yet"))
-    return result, figures
+    return result, figures + reprocess_figures(options)
+
+
+def reprocess_figures(options: SuiteOptions) -> list[dict[str, Any]]:
+    """``bag reprocess`` on a synthetic 1 kHz 4-channel bag (:mod:`.reprocess`): throughput, 1 h extrapolated."""
+    run = reprocess.run(seconds=2.0 if options.quick else 30.0)
+    config = f"bag reprocess, synthetic {run['scans']} scans at 1 kHz, 4 channels + pressures, revolute defaults"
+    figures = [figure("bag reprocess throughput", run["input_msgs_per_s"], "msg/s", config),
+               figure("bag reprocess 1 h at 1 kHz (extrapolated)", run["hour_at_1khz_s"], "s", config,
+                      reprocess.TARGET_S, "target")]
+    return figures + [figure(f"bag reprocess {stage}", us, "us/scan", config)
+                      for stage, us in run["stages_us_per_scan"].items()]
 
 
 def run_player_section(options: SuiteOptions, runs: dict[str, dict[str, Any]], workdir: Path) -> list[dict[str, Any]]:
@@ -275,7 +286,12 @@ def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict
     for bed, rtf in sim_result["real_time_factor"].items():
         figures.append(figure(f"simulator real-time factor {bed}", rtf, "x real time",
                               f"in-process bed.step at 1 ms ({bed})", 1.0, "real time"))
-    return {"bellows": bellows_result, "sim": sim_result["real_time_factor"]}, figures
+    cores = pipeline.run(300 if options.quick else 3000)
+    config = f"pure core per message, best of {cores['repeats']} x {cores['steps']} calls (bench.pipeline)"
+    figures += [figure(f"{kind} {mode} per call", us, "us", config)
+                for kind in ("estimator", "controller") for mode, us in cores[f"{kind}_us"].items()]
+    figures.append(figure("lengths_from_scan per call", cores["lengths_from_scan_us"], "us", config))
+    return {"bellows": bellows_result, "sim": sim_result["real_time_factor"], "cores": cores}, figures
 
 
 # --- whole suite -------------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from softinduct_ros.bags.info import bag_info, format_bag_info
 from softinduct_ros.bags.recover import RecoveryReport, recover_bag
 from softinduct_ros.cli.bag_play import add_play
 from softinduct_ros.cli.bag_plot import add_plot
+from softinduct_ros.cli.bag_reprocess import add_reprocess
 
 __all__ = ["SUBCOMMANDS", "add_info", "add_recover", "register"]
 
@@ -92,7 +93,7 @@ def add_recover(bag_subparsers: argparse._SubParsersAction) -> None:
 
 #: Functions adding the ``bag`` sub-commands, in help order.
 SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
-    add_info, add_recover, add_play, add_plot)
+    add_info, add_recover, add_play, add_reprocess, add_plot)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

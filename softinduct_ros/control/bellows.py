@@ -121,6 +121,10 @@ class BellowsRateController(RateController):
     def _pressures(self, delta_pa: FloatArray) -> FloatArray:
         return bellows_pressures_pa(self._config, delta_pa)
 
+    def _pressure_values(self, delta_pa: list[float]) -> list[float]:
+        base, top, (dp2, dp3) = self._config.base_pressure_pa, self._config.max_pressure_pa, delta_pa
+        return [min(max(base + d, 0.0), top) for d in (-dp3, dp2, dp3, -dp2)]  # Eq 6.14, clipped
+
     def update(
         self, reference_uv_rad: ArrayLike, estimate_uv_rad: ArrayLike, dt_s: float,
         valid: bool | Sequence[bool] = True,

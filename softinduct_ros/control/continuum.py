@@ -126,6 +126,10 @@ class ContinuumRateController(RateController):
     def _pressures(self, delta_pa: FloatArray) -> FloatArray:
         return continuum_pressures_pa(self._config, float(delta_pa[0]))
 
+    def _pressure_values(self, delta_pa: list[float]) -> list[float]:
+        base, top, delta = self._config.base_pressure_pa, self._config.max_pressure_pa, delta_pa[0]
+        return [min(max(base + max(delta, 0.0), 0.0), top), min(max(base + max(-delta, 0.0), 0.0), top)]
+
     def update(
         self,
         reference_rad: float,

@@ -35,7 +35,7 @@ from softinduct_ros.control.checks import (
     require_positive,
 )
 from softinduct_ros.control.errors import ControlConfigError, ControlError
-from softinduct_ros.control.loop import DtKind, all_finite, classify_dt
+from softinduct_ros.control.loop import DtKind, classify_dt
 
 __all__ = [
     "AntiWindup",
@@ -253,7 +253,7 @@ def pid_step(
         ``(new_state, output, status)``.
     """
     optional = [v for v in (measurement, error_rate) if v is not None]
-    if not all_finite([error, dt, feedforward, *optional]):
+    if not all(math.isfinite(v) for v in (error, dt, feedforward, *optional)):
         return state, state.output, PidStatus.NONFINITE_INPUT
     if classify_dt(dt) is DtKind.ZERO:
         return state, state.output, PidStatus.ZERO_DT

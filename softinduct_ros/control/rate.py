@@ -14,6 +14,7 @@ bounded ΔP; without a bound it would wind up against the pressure clip).
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -145,24 +146,38 @@ class RateController(abc.ABC):
         valid: bool | Sequence[bool],
     ) -> RateCommand:
         kind = classify_dt(dt_s)
-        reference, estimate = np.asarray(reference_rad, float), np.asarray(estimate_rad, float)
-        if reference.shape != self._delta.shape or estimate.shape != self._delta.shape:
+        n = self._delta.size
+        reference, estimate = _floats(reference_rad, n), _floats(estimate_rad, n)
+        if reference is None or estimate is None:
             raise ControlError(
-                f"reference {reference.shape} and estimate {estimate.shape} must have shape {self._delta.shape}"
+                f"reference {np.shape(reference_rad)} and estimate {np.shape(estimate_rad)} must have shape "
+                f"{self._delta.shape}"
             )
         if kind is DtKind.ZERO:
             return self._last._replace(status=ControllerStatus.ZERO_DT)
-        if (
-            kind is DtKind.NONFINITE
-            or not all_finite([*reference, *estimate])
-            or not bool(np.all(valid))
-        ):
+        all_valid = valid if isinstance(valid, bool) else bool(np.all(valid))
+        if kind is DtKind.NONFINITE or not all(math.isfinite(v) for v in (*reference, *estimate)) or not all_valid:
             return self._fallback()
         self._time_s += dt_s
-        error = reference - estimate
-        rate = self._derivative.update(self._time_s, error)
-        self._delta = delta_pressure_step(self._delta, error, rate, dt_s, self._gains)
-        self._last = RateCommand(
-            self._pressures(self._delta), self._delta.copy(), error, ControllerStatus.OK
-        )
+        error = [r - e for r, e in zip(reference, estimate)]
+        rate = self._derivative.update_values(self._time_s, error)
+        # delta_pressure_step on floats, in its operation order
+        g, kp, kd, limit = self._gains
+        delta = [min(max(d + g * (kp * e + kd * de) * dt_s, -limit), limit)
+                 for d, e, de in zip(self._delta.tolist(), error, rate)]
+        self._delta = np.array(delta)
+        self._last = RateCommand(np.array(self._pressure_values(delta)), np.array(delta), np.array(error),
+                                 ControllerStatus.OK)
         return self._last
+
+    def _pressure_values(self, delta_pa: list[float]) -> list[float]:
+        """:meth:`_pressures` on floats (subclasses override it with a numpy-free version)."""
+        return self._pressures(np.array(delta_pa)).tolist()
+
+
+def _floats(values: ArrayLike, n: int) -> list[float] | None:
+    """``n`` Python floats from a sequence or array of shape (n,) (None for any other shape)."""
+    if isinstance(values, (list, tuple)) and len(values) == n and all(isinstance(v, (int, float)) for v in values):
+        return [float(v) for v in values]
+    array = np.asarray(values, dtype=float)
+    return array.tolist() if array.shape == (n,) else None

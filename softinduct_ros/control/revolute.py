@@ -54,7 +54,6 @@ from softinduct_ros.control.loop import (
     ControllerStatus,
     DtKind,
     InvalidInputPolicy,
-    all_finite,
     classify_dt,
     fallback_command,
 )
@@ -272,6 +271,14 @@ class RevoluteCommand(NamedTuple):
     status: ControllerStatus
 
 
+def _pair(values: ArrayLike) -> list[float] | None:
+    """Two Python floats from a length-2 sequence or array (None for any other shape)."""
+    if isinstance(values, (list, tuple)) and len(values) == 2:
+        return [float(values[0]), float(values[1])]
+    array = np.asarray(values, dtype=float)
+    return array.tolist() if array.shape == (2,) else None
+
+
 def _force_floor(config: PidConfig) -> PidConfig:
     return config.replace(output_min=max(config.output_min, 0.0))
 
@@ -293,6 +300,9 @@ class _RevoluteController(abc.ABC):
             config.derivative_window, DerivativeMethod.MOVING_AVERAGE
         )
         self._time_s = 0.0
+        self._neutral = config.geometry.neutral_length_m
+        self._compliance = config.geometry.connection_compliance_m_per_n
+        self._radius_m = config.geometry.pulley_radius_m
         self._states = (PidState(), PidState())
         self._last = RevoluteCommand(
             np.zeros(2), np.zeros(2), np.zeros(2), math.nan, ControllerStatus.OK
@@ -313,34 +323,34 @@ class _RevoluteController(abc.ABC):
         self._states = (PidState(), PidState())
         self._derivative.reset()
 
-    def _pressures(self, forces_n: FloatArray, lengths_m: FloatArray) -> FloatArray | None:
+    def _pressures(self, forces_n: Sequence[float], lengths_m: Sequence[float]) -> list[float] | None:
         try:
-            values = [
-                self._to_pressure(i, float(forces_n[i]), float(lengths_m[i])) for i in range(2)
-            ]
-        except ValueError:
+            values = [float(self._to_pressure(i, float(forces_n[i]), float(lengths_m[i]))) for i in range(2)]
+        except (TypeError, ValueError):
             return None
-        pressure = np.asarray(values, dtype=float)
-        if pressure.shape != (2,) or not all_finite(pressure):
+        if not all(math.isfinite(v) for v in values):
             return None
-        return np.clip(pressure, 0.0, self._config.max_pressure_pa)
+        top = self._config.max_pressure_pa
+        return [min(max(v, 0.0), top) for v in values]  # np.clip
 
     def _errors(
-        self, reference_rad: float, lengths: FloatArray, forces: FloatArray, angle_rad: float | None
-    ) -> FloatArray | None:
+        self, reference_rad: float, lengths: list[float], forces: list[float], angle_rad: float | None
+    ) -> list[float] | None:
         if self._config.feedback is FeedbackSource.ENCODER:
             if angle_rad is None or not math.isfinite(angle_rad):
                 return None
-            return np.full(2, reference_rad - angle_rad)
-        return compensated_errors_rad(self._config.geometry, reference_rad, lengths, forces)
+            return [reference_rad - angle_rad] * 2
+        # compensated_errors_rad on floats (Eqs 5.1, 5.3, 5.6-5.7), in its operation order
+        (n1, n2), (c1, c2), r = self._neutral, self._compliance, self._radius_m
+        return [reference_rad - ((n1 - lengths[0]) + -(forces[0] * c1)) / r,
+                reference_rad - ((lengths[1] - n2) + forces[1] * c2) / r]
 
     def _fallback(self) -> RevoluteCommand:
-        neutral = np.asarray(self._config.geometry.neutral_length_m)
-        neutral_pa = self._pressures(np.full(2, self._config.preload_n), neutral)
+        neutral_pa = self._pressures([self._config.preload_n] * 2, self._neutral)
         pressure, status = fallback_command(
             self._config.invalid_input,
             self._last.pressure_pa,
-            np.zeros(2) if neutral_pa is None else neutral_pa,
+            np.zeros(2) if neutral_pa is None else np.array(neutral_pa),
         )
         self._derivative.reset()
         self._last = self._last._replace(pressure_pa=pressure, preload_n=math.nan, status=status)
@@ -370,16 +380,17 @@ class _RevoluteController(abc.ABC):
             The command; ``status`` says whether it is new, repeated or a fallback.
         """
         kind = classify_dt(dt_s)
-        lengths, forces = np.asarray(lengths_m, dtype=float), np.asarray(forces_n, dtype=float)
-        if lengths.shape != (2,) or forces.shape != (2,):
+        lengths, forces = _pair(lengths_m), _pair(forces_n)
+        if lengths is None or forces is None:
             raise ControlError(
-                f"lengths_m {lengths.shape} and forces_n {forces.shape} must have shape (2,)"
+                f"lengths_m {np.shape(lengths_m)} and forces_n {np.shape(forces_n)} must have shape (2,)"
             )
         if kind is DtKind.ZERO:
             return self._last._replace(status=ControllerStatus.ZERO_DT)
-        finite = all_finite([reference_rad, *lengths, *forces])
+        finite = math.isfinite(reference_rad) and all(math.isfinite(v) for v in (*lengths, *forces))
         errors = self._errors(reference_rad, lengths, forces, angle_rad) if finite else None
-        if kind is DtKind.NONFINITE or errors is None or not bool(np.all(valid)):
+        all_valid = valid if isinstance(valid, bool) else bool(np.all(valid))
+        if kind is DtKind.NONFINITE or errors is None or not all_valid:
             return self._fallback()
         self._time_s += dt_s
         desired, pending = self._control(errors, forces, dt_s)
@@ -388,14 +399,14 @@ class _RevoluteController(abc.ABC):
             return self._fallback()
         self._states = pending
         self._last = RevoluteCommand(
-            pressure, desired, errors, measured_preload_n(forces), ControllerStatus.OK
+            np.array(pressure), np.array(desired), np.array(errors), min(forces), ControllerStatus.OK
         )
         return self._last
 
     @abc.abstractmethod
     def _control(
-        self, errors: FloatArray, forces: FloatArray, dt_s: float
-    ) -> tuple[FloatArray, tuple[PidState, PidState]]:
+        self, errors: list[float], forces: list[float], dt_s: float
+    ) -> tuple[list[float], tuple[PidState, PidState]]:
         """Desired forces ``(F1, F2)`` in N and the PID states to commit if the cycle succeeds."""
 
 
@@ -414,9 +425,9 @@ class RevolutePidController(_RevoluteController):
         self._pid_config = _force_floor(config.pid)
 
     def _control(
-        self, errors: FloatArray, forces: FloatArray, dt_s: float
-    ) -> tuple[FloatArray, tuple[PidState, PidState]]:
-        rates = self._derivative.update(self._time_s, errors)
+        self, errors: list[float], forces: list[float], dt_s: float
+    ) -> tuple[list[float], tuple[PidState, PidState]]:
+        rates = self._derivative.update_values(self._time_s, errors)
         signs = (1.0, -1.0)
         steps = [
             pid_step(
@@ -424,7 +435,7 @@ class RevolutePidController(_RevoluteController):
             )
             for state, sign, e, rate in zip(self._states, signs, errors, rates, strict=True)
         ]
-        return np.array([out for _, out, _ in steps]), (steps[0][0], steps[1][0])
+        return [out for _, out, _ in steps], (steps[0][0], steps[1][0])
 
 
 class RevoluteJointController(_RevoluteController):
@@ -443,14 +454,14 @@ class RevoluteJointController(_RevoluteController):
         self._preload_config = _force_floor(config.preload_pid)
 
     def _control(
-        self, errors: FloatArray, forces: FloatArray, dt_s: float
-    ) -> tuple[FloatArray, tuple[PidState, PidState]]:
-        error = float(np.mean(errors))
-        rate = float(self._derivative.update(self._time_s, error))
+        self, errors: list[float], forces: list[float], dt_s: float
+    ) -> tuple[list[float], tuple[PidState, PidState]]:
+        error = (errors[0] + errors[1]) / 2  # np.mean
+        (rate,) = self._derivative.update_values(self._time_s, [error])
         joint, u, _ = pid_step(self._states[0], self._joint_config, error, None, dt_s, 0.0, rate)
         preload = self._config.preload_n
-        preload_error = preload - measured_preload_n(forces)
+        preload_error = preload - min(forces)  # measured_preload_n
         loop, common, _ = pid_step(
             self._states[1], self._preload_config, preload_error, None, dt_s, preload
         )
-        return np.array([common + 2.0 * max(u, 0.0), common + 2.0 * max(-u, 0.0)]), (joint, loop)
+        return [common + 2.0 * max(u, 0.0), common + 2.0 * max(-u, 0.0)], (joint, loop)

@@ -21,6 +21,7 @@ seed's 5-point moving-average derivative (test_estimation_filters.py).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -69,41 +70,58 @@ class StreamingButterworth:
 
     A non-finite sample of a channel leaves its state untouched and gives NaN for that channel;
     the next finite sample continues from the held state.
+
+    Each sample runs scipy's transposed direct form II recursion (``_sosfilt``) on Python floats,
+    in its operation order, so the output is bitwise ``sosfilt`` with the held state: numpy and
+    scipy's per-call overhead on a few channels cost ~90 us per scan.
     """
 
     def __init__(self, sos: ArrayLike, channels: int, *, settle_on_first: bool = True) -> None:
-        self._sos = np.asarray(sos, dtype=float)
+        sections = np.asarray(sos, dtype=float)
         if channels < 1:
             raise EstimationConfigError(f"StreamingButterworth needs >= 1 channel, got {channels}")
         self._settle = settle_on_first
-        self._zi_unit = signal.sosfilt_zi(self._sos)[:, :, None]
-        self._state = np.zeros((self._sos.shape[0], 2, channels))
-        self._started = np.zeros(channels, dtype=bool)
+        self._sections = [tuple(float(c) for c in (row[0], row[1], row[2], row[4], row[5])) for row in sections]
+        self._zi_unit = [(float(z0), float(z1)) for z0, z1 in signal.sosfilt_zi(sections)]
+        self._state = [[[0.0, 0.0] for _ in self._sections] for _ in range(channels)]
+        self._started = [False] * channels
 
     @property
     def channels(self) -> int:
         """Number of parallel signals."""
-        return int(self._started.size)
+        return len(self._started)
 
     def update(self, sample: ArrayLike) -> FloatArray:
         """Filter one sample per channel, shape (channels,); returns the filtered values."""
         x = np.asarray(sample, dtype=float).reshape(self.channels)
-        good = np.isfinite(x)
-        fresh = good & ~self._started
-        if self._settle and np.any(fresh):
-            self._state[:, :, fresh] = self._zi_unit * x[fresh]
-        self._started |= good
-        out = np.full(self.channels, np.nan)
-        if np.any(good):
-            y, zi = signal.sosfilt(self._sos, x[good][None, :], axis=0, zi=self._state[:, :, good])
-            self._state[:, :, good] = zi
-            out[good] = y[0]
-        return out
+        return np.array(self.filter_values(x.tolist()))
+
+    def filter_values(self, sample: Sequence[float]) -> list[float]:
+        """:meth:`update` on Python floats, one per channel (the per-scan path of the estimator)."""
+        return [self._filter(k, float(v)) for k, v in enumerate(sample)]
+
+    def _filter(self, channel: int, x: float) -> float:
+        if not math.isfinite(x):
+            return math.nan
+        state = self._state[channel]
+        if not self._started[channel]:
+            self._started[channel] = True
+            if self._settle:
+                for z, (u0, u1) in zip(state, self._zi_unit):
+                    z[0], z[1] = u0 * x, u1 * x
+        for z, (b0, b1, b2, a1, a2) in zip(state, self._sections):
+            y = b0 * x + z[0]
+            z[0] = b1 * x - a1 * y + z[1]
+            z[1] = b2 * x - a2 * y
+            x = y
+        return x
 
     def reset(self) -> None:
         """Forget the state (the next sample restarts the filter)."""
-        self._state[:] = 0.0
-        self._started[:] = False
+        for state in self._state:
+            for z in state:
+                z[0] = z[1] = 0.0
+        self._started = [False] * len(self._started)
 
 
 @dataclass(frozen=True)

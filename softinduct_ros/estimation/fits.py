@@ -33,11 +33,11 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike, NDArray
 
 from softinduct_ros.estimation.errors import CalibrationFitError, EstimationConfigError
 from softinduct_ros.models.mckibben import ForcePolynomial
+from softinduct_ros.paramfile import dump_parameters, nest_parameters, read_node_parameters
 
 __all__ = [
     "CalibrationModel",
@@ -47,7 +47,6 @@ __all__ = [
     "fit_connection_compliance",
     "fit_model",
     "force_polynomial_from_model",
-    "nest_parameters",
     "read_ros_parameters",
     "score",
     "score_model",
@@ -361,48 +360,21 @@ def force_polynomial_from_model(model: CalibrationModel, extended_length_m: floa
     return ForcePolynomial(p00, p10, p01, p11, p02, extended_length_m, model.r_squared)
 
 
-def nest_parameters(flat: Mapping[str, Any]) -> dict[str, Any]:
-    """Turn dotted parameter names (``models.v_a.kind``) into nested YAML mappings."""
-    nested: dict[str, Any] = {}
-    for name, value in flat.items():
-        *groups, leaf = name.split(".")
-        node = nested
-        for group in groups:
-            node = node.setdefault(group, {})
-        node[leaf] = value
-    return nested
-
-
-def _flatten(nested: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in nested.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, f"{name}."))
-        else:
-            flat[name] = value
-    return flat
-
-
 def write_ros_parameters(path: Path | str, node_name: str, flat: Mapping[str, Any]) -> None:
     """Write ``{node_name: {ros__parameters: ...}}`` (a ``--params-file``) with nested groups."""
-    text = yaml.safe_dump({node_name: {"ros__parameters": nest_parameters(flat)}}, sort_keys=False)
+    text = dump_parameters({node_name: {"ros__parameters": nest_parameters(flat)}})
     Path(path).write_text(text, encoding="utf-8")
 
 
 def read_ros_parameters(path: Path | str, node_name: str) -> dict[str, Any]:
-    """Read the flat (dotted) parameters of ``node_name`` (or ``/**``) from a params file.
+    """Read the flat (dotted) parameters of ``node_name`` (its sections and ``/**``) from a params file.
 
     Raises:
-        EstimationConfigError: unreadable YAML, or no ``ros__parameters`` for the node.
+        InputFileError, ConfigurationError: unreadable YAML, or not a parameter file.
+        EstimationConfigError: no ``ros__parameters`` for the node.
     """
-    try:
-        document = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
-        raise EstimationConfigError(f"cannot read parameter file {path}: {err}") from err
-    for key in (node_name, f"/{node_name}", "/**"):
-        section = (document or {}).get(key) if isinstance(document, Mapping) else None
-        if isinstance(section, Mapping) and isinstance(section.get("ros__parameters"), Mapping):
-            return _flatten(section["ros__parameters"])
-    raise EstimationConfigError(
-        f"{path} has no '{node_name}: ros__parameters:' section; write it with 'softinduct calibrate'")
+    values = read_node_parameters(path, node_name)
+    if not values:
+        raise EstimationConfigError(
+            f"{path} has no '{node_name}: ros__parameters:' section; write it with 'softinduct calibrate'")
+    return values

@@ -139,20 +139,29 @@ class LengthEstimate(NamedTuple):
     status: tuple[LengthStatus, ...]
 
 
-def _gather(
-    calibration: LengthCalibration, channel_names: Sequence[str], inductance_h: ArrayLike, error_flags: ArrayLike
-) -> tuple[FloatArray, NDArray[np.int64], NDArray[np.bool_]]:
-    """Inductance, error flags and presence of each calibrated channel in a scan (by name)."""
-    scan_l = np.asarray(inductance_h, dtype=float).reshape(-1)
-    scan_flags = np.asarray(error_flags, dtype=np.int64).reshape(-1)
-    index = {name: i for i, name in enumerate(channel_names)}
-    n = len(calibration.channel_names)
-    inductance, flags, present = np.full(n, np.nan), np.zeros(n, np.int64), np.zeros(n, bool)
-    for k, name in enumerate(calibration.channel_names):
-        i = index.get(name, -1)
-        if 0 <= i < min(scan_l.size, scan_flags.size):
-            inductance[k], flags[k], present[k] = scan_l[i], scan_flags[i], True
-    return inductance, flags, present
+def _flat(values: ArrayLike, dtype: type) -> list:
+    array = values if isinstance(values, np.ndarray) else np.asarray(values, dtype=dtype)
+    return array.reshape(-1).tolist()
+
+
+_STATUSES = tuple(LengthStatus(code) for code in range(16))
+
+
+def _channel(calibration: LengthCalibration, k: int, inductance: float, flags: int, present: bool) -> tuple[float, int]:
+    """Length (m, NaN when invalid) and status code of calibrated channel ``k`` (Eq 4.2)."""
+    low, high = calibration.min_inductance_h[k], calibration.max_inductance_h[k]
+    margin = calibration.range_margin_fraction * (high - low)
+    finite = math.isfinite(inductance)
+    code = 0 if present else LengthStatus.MISSING_CHANNEL.value
+    if flags != 0:
+        code |= LengthStatus.SENSOR_ERROR.value
+    if present and not finite:
+        code |= LengthStatus.NON_FINITE.value
+    if finite and not (low - margin <= inductance <= high + margin):
+        code |= LengthStatus.OUT_OF_RANGE.value
+    if code:
+        return math.nan, code
+    return calibration.slope_m_per_h[k] * inductance + calibration.offset_m[k], code
 
 
 def lengths_from_scan(
@@ -164,18 +173,18 @@ def lengths_from_scan(
     """Lengths of the calibrated actuators from one ``InductanceArray`` scan (Eq 4.2).
 
     Real-time safe: never raises on data. Channels are matched by name, so the scan may hold
-    more channels or another order; a calibrated channel missing from it is invalid.
+    more channels or another order; a calibrated channel missing from it is invalid. Computed
+    per channel on Python floats (numpy's per-call cost dominated on a few channels).
     """
-    inductance, flags, present = _gather(calibration, channel_names, inductance_h, error_flags)
-    low, high = np.asarray(calibration.min_inductance_h), np.asarray(calibration.max_inductance_h)
-    margin = calibration.range_margin_fraction * (high - low)
-    finite = np.isfinite(inductance)
-    with np.errstate(invalid="ignore"):
-        outside = finite & ~((inductance >= low - margin) & (inductance <= high + margin))
-    codes = (np.where(~present, int(LengthStatus.MISSING_CHANNEL), 0)
-             | np.where(flags != 0, int(LengthStatus.SENSOR_ERROR), 0)
-             | np.where(present & ~finite, int(LengthStatus.NON_FINITE), 0)
-             | np.where(outside, int(LengthStatus.OUT_OF_RANGE), 0))
-    valid = codes == 0
-    length = np.asarray(calibration.slope_m_per_h) * inductance + np.asarray(calibration.offset_m)
-    return LengthEstimate(np.where(valid, length, np.nan), valid, tuple(LengthStatus(int(c)) for c in codes))
+    scan_l, scan_flags = _flat(inductance_h, float), _flat(error_flags, np.int64)
+    available = min(len(scan_l), len(scan_flags))
+    index = {name: i for i, name in enumerate(channel_names)}
+    lengths, codes = [], []
+    for k, name in enumerate(calibration.channel_names):
+        i = index.get(name, -1)
+        present = 0 <= i < available
+        length, code = _channel(calibration, k, float(scan_l[i]) if present else math.nan,
+                                int(scan_flags[i]) if present else 0, present)
+        lengths.append(length)
+        codes.append(code)
+    return LengthEstimate(np.array(lengths), np.array([c == 0 for c in codes]), tuple(_STATUSES[c] for c in codes))

@@ -38,6 +38,7 @@ __all__ = [
     "SEED_NEUTRAL_LENGTHS_M",
     "RevoluteConfig",
     "RevoluteEstimate",
+    "ScalarRevolute",
     "contraction_from_length_m",
     "estimate_revolute",
 ]
@@ -133,3 +134,40 @@ def estimate_revolute(
     usable = np.isfinite(angles) & np.asarray(healthy, dtype=bool).reshape(2)
     fused = float(np.mean(angles[usable])) if np.any(usable) else math.nan
     return RevoluteEstimate(angles, force, stretch, fused, math.isfinite(fused))
+
+
+class ScalarRevolute:
+    """:func:`estimate_revolute`'s per-actuator quantities on Python floats (the per-scan path).
+
+    The same operations in the same order as the vectorised functions (Eqs 5.1, 5.4, 5.5, 5.3),
+    so the results are bitwise equal; the constants are taken from ``config`` once.
+    """
+
+    def __init__(self, config: RevoluteConfig) -> None:
+        self._compensate = config.compensate
+        self._radius_m = config.pulley_radius_m
+        self._actuators = [
+            (sign, float(neutral), poly.extended_length_m, poly.p00_n, poly.p01_n, poly.p02_n, poly.p10_n_per_pa,
+             poly.p11_n_per_pa, cal.stretch_sign * cal.compliance_m_per_n)
+            for sign, neutral, poly, cal in zip(EQ_5_1_SIGNS, config.neutral_lengths_m, config.force_polynomials,
+                                                config.calibrations)]
+
+    def actuators(self, length_m: list[float], pressure_pa: list[float]) -> tuple[list[float], list[float], list[float]]:
+        """Per-actuator angle (rad), Eq 5.5 force (N, >= 0) and stretch removed (m), each of length 2.
+
+        Args:
+            length_m: lengths of actuators 1, 2 (m), NaN where invalid.
+            pressure_pa: measured gauge pressures (Pa).
+        """
+        angles, forces, stretches = [], [], []
+        for (sign, neutral, extended, p00, p01, p02, p10, p11, stretch_per_n), length, pressure in zip(
+                self._actuators, length_m, pressure_pa):
+            contraction = sign * (length - neutral)
+            epsilon = (extended - length) / extended
+            force = (p00 + (p01 + p02 * epsilon) * epsilon) + (p10 + p11 * epsilon) * pressure
+            force = max(force, 0.0)  # NaN stays NaN, as np.maximum
+            stretch = stretch_per_n * (force if self._compensate else 0.0)
+            angles.append((contraction - stretch) / self._radius_m)
+            forces.append(force)
+            stretches.append(stretch)
+        return angles, forces, stretches

@@ -4,7 +4,8 @@
 and samples the emulated LDC1614 (:class:`~softinduct_ros.experiments.sensing.EmulatedLdc`), the
 measured pressures and the bed's instruments. :func:`calibrate` fits, per bed:
 
-- revolute (§5.2.2): per muscle ``l = a L + b`` (Eq 4.2 / 5.2) against the true length; the
+- revolute (§5.2.2): per muscle ``l = a L + b`` (Eq 4.2 / 5.2) against the true length, on the
+  §5.2.2 pressure grid only (the seed's stroke; :func:`calibrate`); the
   neutral lengths and connection compliances of Eq 5.3 from the encoder angle and the cable
   tension (``l1 + r alpha = l1,n - F1/k1``, ``l2 - r alpha = l2,n - F2/k2``, quasi-static taut
   samples); the Eq 5.5 force polynomial per muscle from the measured pressure and the *estimated*
@@ -22,23 +23,28 @@ measured pressures and the bed's instruments. :func:`calibrate` fits, per bed:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from softinduct_ros.estimation.bellows import BellowsCalibration, estimate_bellows, fit_bellows_calibration
-from softinduct_ros.estimation.continuum import SEED_EQ_5_11, angle_from_inductances
+from softinduct_ros.estimation.configuration import (
+    continuum_model,
+    estimator_parameters,
+    force_parameters,
+    revolute_config,
+    revolute_parameters,
+)
+from softinduct_ros.estimation.continuum import angle_from_inductances
 from softinduct_ros.estimation.fits import (
     CalibrationModel,
     ModelKind,
     fit_model,
     force_polynomial_from_model,
-    nest_parameters,
     read_ros_parameters,
 )
 from softinduct_ros.estimation.lengths import LengthCalibration, lengths_from_scan
@@ -50,31 +56,38 @@ from softinduct_ros.models.mckibben import (
     ACTUATOR_2_CALIBRATION,
     PULLEY_RADIUS_M,
     SEED_ACTIVE_LENGTH_M,
-    ForcePolynomial,
 )
-from softinduct_ros.sim.plant import Observation
-from softinduct_ros.sim.protocols import BedKind, ProtocolKind, Schedule, schedule_for
-from softinduct_ros.sim.runner import RunOptions, build_bed, run
+from softinduct_ros.paramfile import dump_parameters, nest_parameters
+from softinduct_ros.sim.plant import Observation, PlantModel
+from softinduct_ros.sim.protocols import BedKind, ProtocolKind, Schedule, operator_for, schedule_for
+from softinduct_ros.sim.runner import Controller, RunOptions, build_bed, run
 
 __all__ = [
+    "REVOLUTE_GRID_S",
     "BedCalibration",
+    "CoilBias",
     "SweepData",
     "calibrate",
     "calibration_parameters",
+    "collect_schedule",
     "collect_sweep",
     "fit_lengths",
     "read_parameters",
+    "rows_from",
     "verify",
     "write_parameters",
 ]
 
 FloatArray = NDArray[np.float64]
-_FORCE_TERMS = ("p00_n", "p10_n_per_pa", "p01_n", "p11_n_per_pa", "p02_n")
+CoilBias = Callable[[float], FloatArray]
+"""Inductance (H, one per channel) added to the coils the chip reads, as a function of sweep time (s)."""
 #: Quasi-static samples for the Eq 5.3 / 5.5 fits: joint rate below this (rad/s), tension above (N).
 _STATIC_RATE_RAD_PER_S = 0.05
 _TAUT_TENSION_N = 2.0
 #: Bellows calibration: the first segment of the protocol is the 0 kg one (a_p is fitted on it).
 _BELLOWS_SEGMENT_S = 660.0
+#: Revolute calibration: the §5.2.2 pressure grid starts here (Eq 5.2 is fitted on it, as in the seed).
+REVOLUTE_GRID_S: float = 610.0
 
 
 class SweepData(NamedTuple):
@@ -103,17 +116,29 @@ class SweepData(NamedTuple):
 
 
 class _SweepSampler:
-    """Closed-loop hook that replays a schedule and samples the sensors every ``period_s``."""
+    """Closed-loop hook that replays a schedule and samples the sensors every ``period_s``.
 
-    def __init__(self, sensor: EmulatedLdc, schedule: Schedule, start_s: float, period_s: float) -> None:
+    ``operator`` (optional) replaces the schedule's valve commands (a protocol's human part,
+    :func:`~softinduct_ros.sim.protocols.operator_for`); ``coil_bias`` (optional) changes the
+    coil inductances the chip sees (the observation's ``coil_inductance_h``; e.g. metal next to a
+    coil), never the recorded truth.
+    """
+
+    def __init__(self, sensor: EmulatedLdc, schedule: Schedule, start_s: float, period_s: float,
+                 operator: Controller | None = None, coil_bias: CoilBias | None = None) -> None:
         self.sensor, self.schedule, self.start_s, self.period_s = sensor, schedule, start_s, period_s
+        self.operator, self.coil_bias = operator, coil_bias
         self.rows: list[tuple[Observation, Any]] = []
         self._next_s = start_s
 
     def __call__(self, observation: Observation) -> FloatArray:
         if observation.time_s + 1e-12 >= self._next_s:
-            self.rows.append((observation, self.sensor.scan(observation)))
+            sensed = observation if self.coil_bias is None else observation._replace(
+                coil_inductance_h=observation.coil_inductance_h + self.coil_bias(observation.time_s - self.start_s))
+            self.rows.append((observation, self.sensor.scan(sensed)))
             self._next_s += self.period_s
+        if self.operator is not None:
+            return np.asarray(self.operator(observation), dtype=float)
         return self.schedule.command_at(observation.time_s - self.start_s)
 
     def data(self) -> SweepData:
@@ -134,10 +159,33 @@ def collect_sweep(kind: BedKind, protocol: ProtocolKind, seed: int = 0, sample_p
     """
     bed = build_bed(kind, seed)
     schedule = schedule_for(kind, protocol, bed.max_pressure_pa)
-    sampler = _SweepSampler(EmulatedLdc(kind, bed, seed), schedule, bed.time_s, sample_period_s)
+    return collect_schedule(kind, bed, schedule, seed, sample_period_s, duration_s,
+                            operator=operator_for(kind, protocol), label=f"{kind.value} {protocol.value}")
+
+
+def collect_schedule(kind: BedKind, bed: PlantModel, schedule: Schedule, seed: int = 0, sample_period_s: float = 0.02,
+                     duration_s: float | None = None, *, operator: Controller | None = None,
+                     coil_bias: CoilBias | None = None, label: str = "schedule") -> SweepData:
+    """Run ``schedule`` on ``bed`` (from its current state) and sample it (see :class:`SweepData`).
+
+    Args:
+        kind: the bed's kind (channel names, chip configuration).
+        bed: the plant, e.g. from :func:`~softinduct_ros.sim.runner.build_bed`.
+        schedule: valve commands and load events; ``operator`` (if given) commands the valves instead.
+        seed: the emulated chip's noise seed.
+        sample_period_s: sampling period (s).
+        duration_s: simulated time (s); None = the schedule's duration.
+        operator: closed-loop valve commands (e.g. the §6.4.2 levelling operator).
+        coil_bias: ``time_s -> (C,)`` inductance added to the coils the chip reads (H).
+        label: names the run in errors.
+
+    Raises:
+        ExperimentError: the run gave fewer than 100 samples.
+    """
+    sampler = _SweepSampler(EmulatedLdc(kind, bed, seed), schedule, bed.time_s, sample_period_s, operator, coil_bias)
     run(bed, schedule, RunOptions(duration_s=duration_s or schedule.duration_s), controller=sampler)
     if len(sampler.rows) < 100:
-        raise ExperimentError(f"{kind.value} {protocol.value} sweep gave {len(sampler.rows)} samples; run >= 100 "
+        raise ExperimentError(f"{label} sweep gave {len(sampler.rows)} samples; run >= 100 "
                               f"sample periods ({100 * sample_period_s:g} s)")
     return sampler.data()
 
@@ -180,14 +228,29 @@ def _linear(x: FloatArray, y: FloatArray, name: str, units: tuple[str, str]) -> 
                      input_units=(units[0],), target_unit=units[1])
 
 
-def fit_lengths(data: SweepData) -> LengthCalibration:
-    """Eq 4.2 per muscle: true length on the scanned inductance (the ``muscle-length`` preset)."""
+def fit_lengths(data: SweepData, range_data: SweepData | None = None) -> LengthCalibration:
+    """Eq 4.2 per muscle: true length on the scanned inductance (the ``muscle-length`` preset).
+
+    Args:
+        data: the samples the line is fitted on.
+        range_data: the samples whose inductance span becomes the calibrated input range
+            (default ``data``). :func:`calibrate` fits the revolute muscles on the seed's pressure
+            grid but gives them the whole sweep's span, vented muscle included, as Ch IV's
+            calibration ran from the relaxed 290 mm to 232.5 mm: with the grid's span alone a
+            vented muscle reads out of range and the closed loop can never start.
+    """
     models = []
     for i, channel in enumerate(data.channel_names):
         keep = _finite_rows(data.inductance_h[:, i], data.length_m[:, i]) & (data.error_flags[:, i] == 0)
-        models.append(fit_model(ModelKind.LINEAR, data.inductance_h[keep, i], data.length_m[keep, i],
-                                input_names=(channel,), target_name=f"length_{channel}", input_units=("H",),
-                                target_unit="m"))
+        model = fit_model(ModelKind.LINEAR, data.inductance_h[keep, i], data.length_m[keep, i],
+                          input_names=(channel,), target_name=f"length_{channel}", input_units=("H",),
+                          target_unit="m")
+        if range_data is not None:
+            span = range_data.inductance_h[(range_data.error_flags[:, i] == 0)
+                                           & np.isfinite(range_data.inductance_h[:, i]), i]
+            model = replace(model, input_min=(float(min(span.min(), model.input_min[0])),),
+                            input_max=(float(max(span.max(), model.input_max[0])),))
+        models.append(model)
     return LengthCalibration.from_models(data.channel_names, models)
 
 
@@ -251,16 +314,43 @@ def _fit_bellows(data: SweepData) -> tuple[BellowsCalibration, float, dict[str, 
     return calibration, line.coefficients[0], scores
 
 
-def calibrate(kind: BedKind, data: SweepData) -> BedCalibration:
+def rows_from(data: SweepData, start_s: float) -> SweepData:
+    """The samples of ``data`` at or after ``start_s`` (sweep time, s)."""
+    keep = data.time_s >= start_s
+    return data._replace(**{name: value[keep] for name, value in data._asdict().items()
+                            if isinstance(value, np.ndarray)})
+
+
+def _length_rows(kind: BedKind, data: SweepData, length_start_s: float | None) -> SweepData:
+    """The part of the sweep Eq 4.2 / 5.2 is fitted on (:func:`calibrate`)."""
+    start = (REVOLUTE_GRID_S if kind is BedKind.REVOLUTE else 0.0) if length_start_s is None else length_start_s
+    part = rows_from(data, start)
+    if len(part.time_s) < 100:
+        raise ExperimentError(f"{kind.value} sweep has {len(part.time_s)} samples after {start:g} s for the Eq 5.2 "
+                              "length fit (>= 100 needed); run the whole calibration protocol or pass length_start_s")
+    return part
+
+
+def calibrate(kind: BedKind, data: SweepData, length_start_s: float | None = None) -> BedCalibration:
     """Fit the bed's calibration from its sweep (module docstring).
+
+    Args:
+        kind: the bed.
+        data: its calibration sweep.
+        length_start_s: Eq 4.2 / 5.2 are fitted on the samples from this sweep time on (s).
+            None: the revolute joint's §5.2.2 pressure grid (from 610 s of its calibration
+            protocol), where the seed identified Table 5.1's Eq 5.2 ("the data from these
+            experiments", 0.1-0.31 MPa: about 54 mm of stroke, 232-286 mm, against Ch IV's
+            57 mm, 290 -> 232.5 mm, §4.2.2); the whole sweep for the continuum.
 
     Raises:
         CalibrationFitError: the sweep does not cover what a fit needs.
+        ExperimentError: fewer than 100 samples for the length fit.
     """
     if kind is BedKind.BELLOWS:
         bellows, a_p, scores = _fit_bellows(data)
         return BedCalibration(kind, bellows=bellows, pressure_per_angle_pa_per_rad=a_p, scores=scores)
-    lengths = fit_lengths(data)
+    lengths = fit_lengths(_length_rows(kind, data, length_start_s), range_data=data)
     if kind is BedKind.REVOLUTE:
         revolute, scores = _fit_revolute(data, lengths)
         return BedCalibration(kind, lengths=lengths, revolute=revolute, scores=scores)
@@ -318,18 +408,15 @@ def _estimator_parameters(calibration: BedCalibration) -> dict[str, Any]:
                 "continuum_min_inductance_h": list(model.input_min), "continuum_max_inductance_h": list(model.input_max)}
     rev = calibration.revolute
     assert rev is not None
-    values: dict[str, Any] = {"mode": "revolute", "neutral_length_m": list(rev.neutral_lengths_m),
-                              "compliance_m_per_n": [c.compliance_m_per_n for c in rev.calibrations],
-                              "pulley_radius_m": rev.pulley_radius_m,
-                              "extended_length_m": [p.extended_length_m for p in rev.force_polynomials]}
-    return values | {f"force_{t}": [getattr(p, t) for p in rev.force_polynomials] for t in _FORCE_TERMS}
+    return {"mode": "revolute", **revolute_parameters(rev)}
 
 
 def _controller_parameters(calibration: BedCalibration) -> dict[str, Any]:
     if calibration.revolute is not None:
         rev = calibration.revolute
         return {"revolute.neutral_length_m": list(rev.neutral_lengths_m),
-                "revolute.compliance_m_per_n": [c.compliance_m_per_n for c in rev.calibrations]}
+                "revolute.compliance_m_per_n": [c.compliance_m_per_n for c in rev.calibrations],
+                **force_parameters(rev.force_polynomials)}
     if calibration.feedforward is not None:
         return {"continuum.angle_per_pressure_rad_per_pa": calibration.feedforward[0],
                 "continuum.angle_offset_rad": calibration.feedforward[1]}
@@ -348,23 +435,7 @@ def write_parameters(path: Path | str, nodes: Mapping[str, Mapping[str, Any]], h
     """Write several nodes' flat parameters as one ROS params file (``node: ros__parameters:``)."""
     document = {node: {"ros__parameters": nest_parameters(values)} for node, values in nodes.items()}
     comment = "".join(f"# {line}\n" for line in header.splitlines())
-    Path(path).write_text(comment + yaml.safe_dump(document, sort_keys=False), encoding="utf-8")
-
-
-def _revolute_from(values: Mapping[str, Any]) -> RevoluteConfig:
-    cals = tuple(replace(cal, compliance_m_per_n=float(c)) for cal, c in
-                 zip((ACTUATOR_1_CALIBRATION, ACTUATOR_2_CALIBRATION), values["compliance_m_per_n"]))
-    polys = tuple(ForcePolynomial(*(float(values[f"force_{t}"][i]) for t in _FORCE_TERMS),
-                                  float(values["extended_length_m"][i])) for i in range(2))
-    return RevoluteConfig(tuple(float(v) for v in values["neutral_length_m"]), cals, polys,  # type: ignore[arg-type]
-                          float(values.get("pulley_radius_m", PULLEY_RADIUS_M)))
-
-
-def _continuum_from(values: Mapping[str, Any]) -> CalibrationModel:
-    return replace(SEED_EQ_5_11, coefficients=tuple(float(v) for v in values["continuum_coefficients"]),
-                   input_names=tuple(values["input_names"]),
-                   input_min=tuple(float(v) for v in values["continuum_min_inductance_h"]),
-                   input_max=tuple(float(v) for v in values["continuum_max_inductance_h"]))
+    Path(path).write_text(comment + dump_parameters(document), encoding="utf-8")
 
 
 def read_parameters(path: Path | str, kind: BedKind) -> BedCalibration:
@@ -379,11 +450,11 @@ def read_parameters(path: Path | str, kind: BedKind) -> BedCalibration:
             return BedCalibration(kind, bellows=BellowsCalibration.from_parameters(estimator))
         lengths = LengthCalibration.from_parameters(read_ros_parameters(path, "calibration"))
         if kind is BedKind.REVOLUTE:
-            return BedCalibration(kind, lengths=lengths, revolute=_revolute_from(estimator))
+            return BedCalibration(kind, lengths=lengths, revolute=revolute_config(estimator_parameters(estimator)))
         controller = read_ros_parameters(path, "controller")
         feedforward = (float(controller["continuum.angle_per_pressure_rad_per_pa"]),
                        float(controller["continuum.angle_offset_rad"]))
-        return BedCalibration(kind, lengths=lengths, continuum_model=_continuum_from(estimator),
+        return BedCalibration(kind, lengths=lengths, continuum_model=continuum_model(estimator_parameters(estimator)),
                               feedforward=feedforward)
     except (KeyError, ValueError) as err:
         raise ExperimentConfigError(f"{path}: not a {kind.value} calibration ({err}); write one with "

@@ -9,7 +9,9 @@ The chain is the ROS graph's, with the same pure cores, on the simulated clock::
 
 The reference is the frozen step protocol (:mod:`softinduct_ros.control.reference`): 21 steps
 of 10 s in +/-30 deg (revolute, continuum) or ten (u, v) steps per load case (bellows), after
-``settle_s`` at the zero reference (not part of the metrics). Reference and ground truth are
+``vented_s`` with the controller not yet running (valves vented, sensing and estimation on: the
+graph's plant runs while the other nodes start) and ``settle_s`` at the zero reference (neither
+is part of the metrics). Reference and ground truth are
 sampled every 4 ms from the protocol start; the metrics are
 :func:`~softinduct_ros.experiments.metrics.tracking_report` of exactly the samples a recorded bag
 holds (same stamps), so ``softinduct report`` gives the same numbers. Example::
@@ -23,13 +25,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from softinduct_ros.control.configuration import ControlInput, build_controller, control_step
 from softinduct_ros.control.reference import (
     PROTOCOL_STEP_DURATION_S,
     BellowsLoadCase,
@@ -38,6 +41,7 @@ from softinduct_ros.control.reference import (
     revolute_protocol_sequence,
 )
 from softinduct_ros.control.safety import PressureSafety
+from softinduct_ros.estimation.configuration import config_from_parameters
 from softinduct_ros.estimation.joint import JointEstimator, JointOutput
 from softinduct_ros.estimation.lengths import LengthEstimate, lengths_from_scan
 from softinduct_ros.experiments.beds import (
@@ -45,10 +49,10 @@ from softinduct_ros.experiments.beds import (
     FEEDBACK_TRUTH,
     METRIC_TRUTH,
     FeedbackKind,
-    LoopFeedback,
     LoopMode,
-    build_controller,
-    estimator_config,
+    bed_of,
+    controller_values,
+    estimator_values,
     safety_config,
 )
 from softinduct_ros.experiments.calibrate_bed import BedCalibration
@@ -59,9 +63,10 @@ from softinduct_ros.experiments.sensing import CHANNEL_NAMES, EmulatedLdc
 from softinduct_ros.ldc1614.driver import Scan
 from softinduct_ros.sim.plant import Observation, PlantModel
 from softinduct_ros.sim.protocols import BedKind
+from softinduct_ros.sim.recording import RecordingConfig
 from softinduct_ros.sim.runner import RunOptions, build_bed, recording_config_for, run
 
-__all__ = ["ClosedLoop", "ExperimentConfig", "ExperimentResult", "reference_for", "run_experiment"]
+__all__ = ["ClosedLoop", "ExperimentConfig", "ExperimentResult", "reference_for", "run_experiment", "sensing_config"]
 
 FloatArray = NDArray[np.float64]
 #: Period of the reference / ground-truth samples (and of the plant topics of a bag), s.
@@ -84,7 +89,13 @@ class ExperimentConfig:
         end_mass_kg: bellows end mass (0 or 9 kg in §6.4.3; selects steps and ``k_d``).
         seed: noise seed of the bed and the LDC1614.
         settle_s: time at the zero reference before the protocol (not measured).
+        vented_s: time before the controller starts, valves vented (not measured).
+        sensing_rate_hz: LDC1614 scan rate (None: the seed's, 1 kHz revolute, 250 Hz otherwise);
+            the estimator's ``sample_rate_hz`` follows unless ``estimator_parameters`` set it.
+        control_period_s: controller period (None: the seed's, 4 ms revolute/continuum, 15 ms
+            bellows; 0: one cycle per scan, as the controller node with ``rate_hz: 0``).
         controller_parameters: controller node parameter overrides (``revolute.kp``, ...).
+        estimator_parameters: joint_estimator node parameter overrides (``fault_detection``, ...).
     """
 
     mode: LoopMode
@@ -95,7 +106,11 @@ class ExperimentConfig:
     end_mass_kg: float = 0.0
     seed: int = 0
     settle_s: float = 5.0
+    vented_s: float = 0.0
+    sensing_rate_hz: float | None = None
+    control_period_s: float | None = None
     controller_parameters: Mapping[str, Any] = field(default_factory=dict)
+    estimator_parameters: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.steps is not None and self.steps < 1:
@@ -103,8 +118,12 @@ class ExperimentConfig:
         if not self.step_duration_s >= 4 * RECORD_PERIOD_S:
             raise ExperimentConfigError(f"step_duration_s = {self.step_duration_s} must be >= "
                                         f"{4 * RECORD_PERIOD_S} s (seed: 10 s)")
-        if not 0.0 <= self.settle_s <= 600.0:
-            raise ExperimentConfigError(f"settle_s = {self.settle_s} must be in [0, 600] s")
+        if self.control_period_s is not None and not 0.0 <= self.control_period_s <= 1.0:
+            raise ExperimentConfigError(f"control_period_s = {self.control_period_s} must be in [0, 1] s "
+                                        "(0: one cycle per scan; seed: 0.004)")
+        for name in ("settle_s", "vented_s"):
+            if not 0.0 <= getattr(self, name) <= 600.0:
+                raise ExperimentConfigError(f"{name} = {getattr(self, name)} must be in [0, 600] s")
         if not abs(self.load_torque_n_m) <= 5.0:
             raise ExperimentConfigError(f"load_torque_n_m = {self.load_torque_n_m} must be within +/-5 N m "
                                         "(seed: 0, +/-0.65)")
@@ -114,7 +133,7 @@ class ExperimentConfig:
     @property
     def kind(self) -> BedKind:
         """The bed."""
-        return self.mode.bed
+        return bed_of(self.mode)
 
 
 def reference_for(config: ExperimentConfig) -> ReferenceSequence:
@@ -127,6 +146,12 @@ def reference_for(config: ExperimentConfig) -> ReferenceSequence:
     n = config.steps or len(base.values)
     full = base.repeated(math.ceil(n / len(base.values)))
     return ReferenceSequence(full.values[:n], full.durations_s[:n], METRIC_TRUTH[config.kind])
+
+
+def sensing_config(config: ExperimentConfig) -> RecordingConfig:
+    """The bed's seed tank and sensing rate, with the trial's ``sensing_rate_hz`` if set."""
+    seed = recording_config_for(config.kind)
+    return seed if config.sensing_rate_hz is None else replace(seed, sensing_rate_hz=config.sensing_rate_hz)
 
 
 class _Timer:
@@ -178,18 +203,22 @@ class ClosedLoop:
         kind = config.kind
         self.config, self.calibration, self.recorder = config, calibration, recorder
         self.reference = reference_for(config)
-        self.start_s = bed.time_s + config.settle_s
-        self._sensor = EmulatedLdc(kind, bed, config.seed)
-        self._estimator_config = estimator_config(calibration)
+        self.start_s = bed.time_s + config.vented_s + config.settle_s
+        self._sensor = EmulatedLdc(kind, bed, config.seed, sensing_config(config))
+        rate = {"sample_rate_hz": self._sensor.config.sensing_rate_hz} if config.sensing_rate_hz else {}
+        self._estimator_config = config_from_parameters(estimator_values(calibration,
+                                                                         rate | dict(config.estimator_parameters)))
         self._estimator = JointEstimator(self._estimator_config)
-        self._controller = build_controller(config.mode, calibration, config.controller_parameters,
-                                            config.feedback, config.end_mass_kg)
+        self.controller_values = controller_values(config.mode, config.feedback, calibration,
+                                                   config.controller_parameters, config.end_mass_kg)
+        self._controller = build_controller(config.mode, self.controller_values)
         self._safety = PressureSafety(safety_config(kind), active=True)
         t0 = bed.time_s
         self._timers = {name: _Timer(t0, period) for name, period in (
-            ("scan", self._sensor.period_s), ("control", CONTROL_PERIOD_S[kind]), ("safety", SAFETY_PERIOD_S),
+            ("scan", self._sensor.period_s), ("control", self._control_period_s()), ("safety", SAFETY_PERIOD_S),
             ("record", RECORD_PERIOD_S))}
         self._timers["record"].next_s = self.start_s
+        self._timers["control"].next_s = t0 + config.vented_s
         self._lengths: LengthEstimate | None = None
         self._estimate: JointOutput | None = None
         self._setpoint: FloatArray | None = None
@@ -197,10 +226,16 @@ class ClosedLoop:
         self._valve = np.zeros(len(bed.actuator_names))
         self.series = _Series()
 
+    def _control_period_s(self) -> float:
+        period = self.config.control_period_s
+        if period is None:
+            return CONTROL_PERIOD_S[self.config.kind]
+        return period or self._sensor.period_s
+
     @property
     def duration_s(self) -> float:
-        """Settling plus protocol time (s)."""
-        return self.config.settle_s + self.reference.total_duration_s
+        """Vented, settling and protocol time (s)."""
+        return self.config.vented_s + self.config.settle_s + self.reference.total_duration_s
 
     def __call__(self, observation: Observation) -> FloatArray:
         t = observation.time_s
@@ -236,22 +271,23 @@ class ClosedLoop:
             return self._lengths.length_m
         return np.where(np.asarray(scan.error_flags) == 0, scan.inductance_h, math.nan)
 
-    def _feedback(self, observation: Observation) -> LoopFeedback:
+    def _feedback(self, observation: Observation) -> ControlInput:
         estimate = self._estimate
         lengths = self._lengths.length_m if self._lengths is not None else None
         forces = estimate.actuator_force_n if estimate is not None else None
         if self.config.feedback is FeedbackKind.GROUND_TRUTH:
             position = np.array([observation.truth(n) for n in FEEDBACK_TRUTH[self.config.kind]])
-            return LoopFeedback(position, True, lengths, forces)
+            return ControlInput(position, True, lengths, forces)
         if estimate is None:
-            return LoopFeedback(np.full(len(self.reference.names), math.nan), False, lengths, forces)
-        return LoopFeedback(estimate.position, bool(np.all(estimate.valid)), lengths, forces)
+            return ControlInput(np.full(len(self.reference.names), math.nan), False, lengths, forces)
+        return ControlInput(estimate.position, bool(np.all(estimate.valid)), lengths, forces)
 
     def _control(self, observation: Observation, recording: bool) -> None:
         t = observation.time_s
         dt_s = 0.0 if self._last_control_s is None else t - self._last_control_s
         self._last_control_s = t
-        command = self._controller(self._reference_at(t), self._feedback(observation), dt_s)
+        command = control_step(self.config.mode, self._controller, self._reference_at(t),
+                               self._feedback(observation), dt_s)
         self._setpoint = np.asarray(command.pressure_pa, dtype=float)
         if recording:
             self.series.setpoint_pa.append(self._setpoint)
@@ -360,7 +396,7 @@ def run_experiment(config: ExperimentConfig, calibration: BedCalibration,
     bed = _prepare_bed(config)
     recorder = None
     if record_dir is not None:
-        recorder = LoopBagRecorder(record_dir, bed, recording_config_for(config.kind), config.seed)
+        recorder = LoopBagRecorder(record_dir, bed, sensing_config(config), config.seed)
     loop = ClosedLoop(config, calibration, bed, recorder)
     try:
         outcome = run(bed, None, RunOptions(trace_period_s=1.0, duration_s=loop.duration_s), controller=loop)

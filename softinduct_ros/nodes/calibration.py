@@ -15,6 +15,7 @@ come from the YAML that ``softinduct calibrate --preset muscle-length`` writes.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from typing import Any
 
@@ -28,7 +29,9 @@ from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 
-__all__ = ["PARAMETERS", "CalibrationNode", "main"]
+__all__ = ["PARAMETERS", "CalibrationNode", "calibration_reason", "main"]
+
+_FLAGS = tuple(flag for flag in LengthStatus if flag)
 
 _EQ_4_2_SLOPE_M_PER_H = -14.68e6 * 1e-3
 PARAMETERS: tuple[ParameterSpec, ...] = (
@@ -52,7 +55,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
 )
 
 
-def _calibration_reason(values: dict[str, Any]) -> str | None:
+def calibration_reason(values: dict[str, Any]) -> str | None:
+    """Why these values make no consistent calibration (None: they do); also used by ``bag reprocess``."""
     try:
         LengthCalibration.from_parameters(values)
     except SoftinductError as err:
@@ -64,8 +68,8 @@ class CalibrationNode(SoftinductNode):
     """Publishes one ActuatorLengthArray per InductanceArray scan."""
 
     def __init__(self, **node_kwargs: Any) -> None:
-        super().__init__("calibration", PARAMETERS, consistency=[_calibration_reason], **node_kwargs)
-        self._calibration = LengthCalibration.from_parameters(self.params.values())
+        super().__init__("calibration", PARAMETERS, consistency=[calibration_reason], **node_kwargs)
+        self._set_calibration()
         self._pub = self.create_publisher(ActuatorLengthArray, "actuator_lengths", qos_profile_sensor_data)
         self.create_subscription(InductanceArray, "inductance", self._on_scan, qos_profile_sensor_data)
         self._counts: Counter[tuple[str, LengthStatus]] = Counter()
@@ -77,25 +81,31 @@ class CalibrationNode(SoftinductNode):
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Apply new coefficients or ranges at once (validated by the parameter table)."""
+        self._set_calibration()
+
+    def _set_calibration(self) -> None:
         self._calibration = LengthCalibration.from_parameters(self.params.values())
+        self._names = list(self._calibration.actuator_names)
+        self._no_velocity = [math.nan] * len(self._names)
 
     def _on_scan(self, msg: InductanceArray) -> None:
         if not self.admit_stamp(msg.header.stamp, "inductance scan"):
             return
-        estimate = lengths_from_scan(self._calibration, list(msg.channel_names), msg.inductance_h, msg.error_flags)
+        estimate = lengths_from_scan(self._calibration, msg.channel_names, msg.inductance_h, msg.error_flags)
         out = ActuatorLengthArray()
         out.header = msg.header
-        out.names = list(self._calibration.actuator_names)
+        out.names = self._names
         out.length_m = estimate.length_m.tolist()
-        out.velocity_m_per_s = [float("nan")] * len(out.names)
+        out.velocity_m_per_s = self._no_velocity
         out.valid = estimate.valid.tolist()
         self._pub.publish(out)
         self._scans += 1
         self._last_channels = list(msg.channel_names)
         for name, status in zip(self._calibration.actuator_names, estimate.status):
-            for flag in LengthStatus:
-                if flag and flag in status:
-                    self._counts[(name, flag)] += 1
+            if status:
+                for flag in _FLAGS:
+                    if flag in status:
+                        self._counts[(name, flag)] += 1
 
     def _report(self) -> None:
         statuses = []

@@ -12,14 +12,16 @@
 
 Both outputs keep the stamp of the scan they were computed from. Redundant-sensor faults (two
 muscles disagreeing, seed §7.2) are flagged in ``actuator_healthy`` and on ``/diagnostics``
-while the estimate continues from the healthy actuator.
+while the estimate continues from the healthy actuator; revolute scans are judged only while both
+measured pressures are at least ``fault_min_pressure_pa`` (slack cables below). Parameters become
+the pipeline's config through :func:`softinduct_ros.estimation.configuration.config_from_parameters`,
+shared with the in-process experiments; this module translates messages and parameters.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -28,147 +30,87 @@ from sensor_msgs.msg import JointState
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, JointEstimate, PressureArray
 from softinduct_ros.errors import SoftinductError
-from softinduct_ros.estimation.bellows import BELLOWS_TARGETS, BellowsCalibration
-from softinduct_ros.estimation.continuum import SEED_EQ_5_11, SpineGeometry
-from softinduct_ros.estimation.faults import FaultConfig
-from softinduct_ros.estimation.filters import KalmanTuning
-from softinduct_ros.estimation.fits import CalibrationModel
-from softinduct_ros.estimation.joint import (
-    JointEstimator,
-    JointEstimatorConfig,
-    JointMode,
-    JointOutput,
-    RateMethod,
+from softinduct_ros.estimation.bellows import BELLOWS_TARGETS
+from softinduct_ros.estimation.configuration import (
+    DEFAULT_JOINT_NAMES,
+    ESTIMATOR_DEFAULTS,
+    FORCE_TERMS,
+    MODEL_FIELDS,
+    config_from_parameters,
 )
-from softinduct_ros.estimation.revolute import SEED_NEUTRAL_LENGTHS_M, RevoluteConfig
-from softinduct_ros.models.mckibben import (
-    ACTUATOR_1_CALIBRATION,
-    ACTUATOR_1_FORCE_POLYNOMIAL,
-    ACTUATOR_2_CALIBRATION,
-    ACTUATOR_2_FORCE_POLYNOMIAL,
-    PULLEY_RADIUS_M,
-    ForcePolynomial,
-)
-from softinduct_ros.nodes.base import SoftinductNode
+from softinduct_ros.estimation.joint import InputPicker, JointEstimator, JointMode, JointOutput, RateMethod
+from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 
-__all__ = ["PARAMETERS", "JointEstimatorNode", "config_from_parameters", "main"]
+__all__ = ["PARAMETERS", "JointEstimatorNode", "config_reason", "main"]
 
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-_POLYS = (ACTUATOR_1_FORCE_POLYNOMIAL, ACTUATOR_2_FORCE_POLYNOMIAL)
-_FORCE_TERMS = ("p00_n", "p10_n_per_pa", "p01_n", "p11_n_per_pa", "p02_n")
-_DEFAULT_INPUTS = {JointMode.BELLOWS: ["L_1a", "L_2a", "L_3b", "L_4b"]}
-_DEFAULT_JOINTS = {JointMode.BELLOWS: ["u", "v"]}
-_MODEL_FIELDS: tuple[tuple[str, type, bool], ...] = (
-    ("kind", str, False), ("coefficients", float, True), ("input_names", str, True), ("target_name", str, False),
-    ("input_units", str, True), ("target_unit", str, False), ("input_min", float, True),
-    ("input_max", float, True), ("input_offset", float, True), ("input_scale", float, True),
-    ("r_squared", float, False), ("residual_rms", float, False), ("n_samples", int, False),
-)
+_NAN2 = [math.nan, math.nan]
 
 
-def _spec(name: str, kind: type, default: Any, description: str, unit: str = "", **extra: Any) -> ParameterSpec:
+def _spec(name: str, kind: type, description: str, unit: str = "", **extra: Any) -> ParameterSpec:
+    default = ESTIMATOR_DEFAULTS[name]
     return ParameterSpec(name, kind, default, description, unit=unit, array=isinstance(default, list), **extra)
 
 
 def _model_specs() -> list[ParameterSpec]:
     """``models.<u_a|v_a|u_b|v_b>.<field>``: the bellows calibration (empty unless in bellows mode)."""
-    defaults = {(str, False): "", (str, True): [], (float, True): [], (float, False): 0.0, (int, False): 0}
-    return [ParameterSpec(f"models.{t}.{name}", kind, defaults[(kind, array)], f"bellows calibration of {t}: {name}",
-                          array=array, read_only=True)
-            for t in BELLOWS_TARGETS for name, kind, array in _MODEL_FIELDS]
+    return [ParameterSpec(f"models.{t}.{name}", kind, ESTIMATOR_DEFAULTS[f"models.{t}.{name}"],
+                          f"bellows calibration of {t}: {name}", array=array, read_only=True)
+            for t in BELLOWS_TARGETS for name, kind, array in MODEL_FIELDS]
 
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
-    _spec("mode", str, "revolute", "joint type", choices=tuple(m.value for m in JointMode), read_only=True),
-    _spec("joint_names", str, [], "JointState names (default: position; bellows: u, v)"),
-    _spec("input_names", str, [], "actuator (lengths) or channel (inductance) names used, in order "
+    _spec("mode", str, "joint type", choices=tuple(m.value for m in JointMode), read_only=True),
+    _spec("joint_names", str, "JointState names (default: position; bellows: u, v)"),
+    _spec("input_names", str, "actuator (lengths) or channel (inductance) names used, in order "
           "(default: muscle_1, muscle_2; bellows: L_1a, L_2a, L_3b, L_4b)"),
-    _spec("pressure_timeout_s", float, 0.5, "revolute: a pressure older than this is not used", "s",
+    _spec("pressure_timeout_s", float, "revolute: a pressure older than this is not used", "s",
           min_value=0.001, max_value=10.0),
-    _spec("butterworth", bool, False, "low-pass the inputs (3rd order, 10 Hz in the seed)"),
-    _spec("butterworth_order", int, 3, "Butterworth order", min_value=1, max_value=8),
-    _spec("butterworth_cutoff_hz", float, 10.0, "Butterworth cutoff", "Hz", min_value=0.01, max_value=1e4),
-    _spec("sample_rate_hz", float, 1000.0, "nominal input rate the filter is designed for", "Hz",
+    _spec("butterworth", bool, "low-pass the inputs (3rd order, 10 Hz in the seed)"),
+    _spec("butterworth_order", int, "Butterworth order", min_value=1, max_value=8),
+    _spec("butterworth_cutoff_hz", float, "Butterworth cutoff", "Hz", min_value=0.01, max_value=1e4),
+    _spec("sample_rate_hz", float, "nominal input rate the filter is designed for", "Hz",
           min_value=1.0, max_value=1e5),
-    _spec("rate_method", str, "moving_average", "joint rate estimator", choices=tuple(m.value for m in RateMethod)),
-    _spec("rate_window", int, 5, "samples in the rate window (5: Ch V, 10: Ch VI)", min_value=2, max_value=1000),
-    _spec("kalman_measurement_std_rad", float, KalmanTuning().measurement_std_rad, "Kalman angle noise", "rad",
-          min_value=1e-9, max_value=1.0),
-    _spec("kalman_acceleration_psd", float, KalmanTuning().acceleration_psd, "Kalman white-acceleration PSD",
-          "rad^2/s^3", min_value=1e-9, max_value=1e6),
-    _spec("fault_detection", bool, True, "flag redundant sensors that disagree (revolute, continuum)"),
-    _spec("fault_threshold_rad", float, FaultConfig().threshold, "largest tolerated disagreement", "rad",
-          min_value=1e-6, max_value=3.2),
-    _spec("fault_persistence_s", float, FaultConfig().persistence_s, "disagreement time before flagging", "s",
-          min_value=1e-3, max_value=60.0),
-    _spec("fault_recovery_s", float, FaultConfig().recovery_s, "agreement time before clearing", "s",
-          min_value=1e-3, max_value=600.0),
-    _spec("neutral_length_m", float, list(SEED_NEUTRAL_LENGTHS_M), "revolute: lengths at alpha = 0 (Eq 5.1)",
+    _spec("rate_method", str, "joint rate estimator", choices=tuple(m.value for m in RateMethod)),
+    _spec("rate_window", int, "samples in the rate window (5: Ch V, 10: Ch VI)", min_value=2, max_value=1000),
+    _spec("kalman_measurement_std_rad", float, "Kalman angle noise", "rad", min_value=1e-9, max_value=1.0),
+    _spec("kalman_acceleration_psd", float, "Kalman white-acceleration PSD", "rad^2/s^3",
+          min_value=1e-9, max_value=1e6),
+    _spec("fault_detection", bool, "flag redundant sensors that disagree (revolute, continuum)"),
+    _spec("fault_threshold_rad", float, "largest tolerated disagreement", "rad", min_value=1e-6, max_value=3.2),
+    _spec("fault_persistence_s", float, "disagreement time before flagging", "s", min_value=1e-3, max_value=60.0),
+    _spec("fault_recovery_s", float, "agreement time before clearing", "s", min_value=1e-3, max_value=600.0),
+    _spec("fault_min_pressure_pa", float, "revolute: judge only while both measured pressures are at least "
+          "this (slack cables below; 0: always)", "Pa", min_value=0.0, max_value=1e7),
+    _spec("neutral_length_m", float, "revolute: lengths at alpha = 0 (Eq 5.1)",
           "m", min_value=1e-3, max_value=10.0, min_length=2),
-    _spec("compliance_m_per_n", float, [ACTUATOR_1_CALIBRATION.compliance_m_per_n,
-          ACTUATOR_2_CALIBRATION.compliance_m_per_n], "revolute: 1/k of Eq 5.3 (Table 5.1)", "m/N",
+    _spec("compliance_m_per_n", float, "revolute: 1/k of Eq 5.3 (Table 5.1)", "m/N",
           min_value=0.0, max_value=1.0, min_length=2),
-    _spec("pulley_radius_m", float, PULLEY_RADIUS_M, "revolute: pulley radius r", "m", min_value=1e-4, max_value=10.0),
-    _spec("compensate", bool, True, "revolute: remove the connection stretch (Eq 5.3)"),
-    _spec("extended_length_m", float, [p.extended_length_m for p in _POLYS], "revolute: l_e of Eq 5.4", "m",
-          min_value=1e-3, max_value=10.0, min_length=2),
-    *(_spec(f"force_{term}", float, [getattr(p, term) for p in _POLYS], f"revolute: {term} of Eq 5.5 (Table 5.2)",
-            min_length=2) for term in _FORCE_TERMS),
-    _spec("spine_length_m", float, SpineGeometry().spine_length_m, "continuum: spine length s (Eq 5.10)", "m",
-          min_value=1e-3, max_value=10.0),
-    _spec("actuator_diameters_m", float, list(SpineGeometry().diameters_m), "continuum: D1, D2 (Eq 5.10)", "m",
+    _spec("pulley_radius_m", float, "revolute: pulley radius r", "m", min_value=1e-4, max_value=10.0),
+    _spec("compensate", bool, "revolute: remove the connection stretch (Eq 5.3)"),
+    _spec("extended_length_m", float, "revolute: l_e of Eq 5.4", "m", min_value=1e-3, max_value=10.0, min_length=2),
+    *(_spec(f"force_{term}", float, f"revolute: {term} of Eq 5.5 (Table 5.2)", min_length=2)
+      for term in FORCE_TERMS),
+    _spec("spine_length_m", float, "continuum: spine length s (Eq 5.10)", "m", min_value=1e-3, max_value=10.0),
+    _spec("actuator_diameters_m", float, "continuum: D1, D2 (Eq 5.10)", "m",
           min_value=1e-4, max_value=1.0, min_length=2),
-    _spec("continuum_coefficients", float, list(SEED_EQ_5_11.coefficients),
+    _spec("continuum_coefficients", float,
           "continuum_inductance: a_c1, a_c2 (rad/H), b_c (rad) of Eq 5.11 (Table 5.5)", min_length=3),
-    _spec("continuum_min_inductance_h", float, list(SEED_EQ_5_11.input_min), "Eq 5.11 calibrated range", "H",
-          min_length=2),
-    _spec("continuum_max_inductance_h", float, list(SEED_EQ_5_11.input_max), "Eq 5.11 calibrated range", "H",
-          min_length=2),
-    _spec("cable_length_m", float, 0.197, "bellows: cable length h", "m", min_value=1e-3, max_value=10.0),
-    _spec("range_margin_fraction", float, 0.05, "bellows/continuum: tolerance outside the calibrated range",
+    _spec("continuum_min_inductance_h", float, "Eq 5.11 calibrated range", "H", min_length=2),
+    _spec("continuum_max_inductance_h", float, "Eq 5.11 calibrated range", "H", min_length=2),
+    _spec("cable_length_m", float, "bellows: cable length h", "m", min_value=1e-3, max_value=10.0),
+    _spec("range_margin_fraction", float, "bellows/continuum: tolerance outside the calibrated range",
           min_value=0.0, max_value=1.0),
     *_model_specs(),
+    *STAMP_PARAMETERS,
 )
 
 
-def _revolute_config(v: Mapping[str, Any]) -> RevoluteConfig:
-    calibrations = tuple(replace(cal, compliance_m_per_n=compliance) for cal, compliance in
-                         zip((ACTUATOR_1_CALIBRATION, ACTUATOR_2_CALIBRATION), v["compliance_m_per_n"]))
-    polys = tuple(ForcePolynomial(*(v[f"force_{t}"][i] for t in _FORCE_TERMS), v["extended_length_m"][i])
-                  for i in range(2))
-    return RevoluteConfig(tuple(v["neutral_length_m"][:2]), calibrations, polys,  # type: ignore[arg-type]
-                          v["pulley_radius_m"], v["compensate"])
-
-
-def _continuum_model(v: Mapping[str, Any]) -> CalibrationModel:
-    names = v["input_names"] or ["muscle_1", "muscle_2"]
-    return replace(SEED_EQ_5_11, coefficients=tuple(v["continuum_coefficients"]), input_names=tuple(names[:2]),
-                   input_min=tuple(v["continuum_min_inductance_h"]), input_max=tuple(v["continuum_max_inductance_h"]))
-
-
-def config_from_parameters(v: Mapping[str, Any]) -> JointEstimatorConfig:
-    """The estimator configuration from the node's parameter values.
-
-    Raises:
-        SoftinductError: an inconsistent configuration (the reason names the parameter).
-    """
-    mode = JointMode(v["mode"])
-    bellows = BellowsCalibration.from_parameters(v) if mode is JointMode.BELLOWS else None
-    faults = FaultConfig(v["fault_threshold_rad"], v["fault_persistence_s"], v["fault_recovery_s"]) \
-        if v["fault_detection"] else None
-    return JointEstimatorConfig(
-        mode=mode, input_names=tuple(v["input_names"] or _DEFAULT_INPUTS.get(mode, ["muscle_1", "muscle_2"])),
-        revolute=_revolute_config(v), spine=SpineGeometry(v["spine_length_m"], tuple(v["actuator_diameters_m"][:2])),
-        continuum_model=_continuum_model(v), bellows=bellows, butterworth=v["butterworth"],
-        butterworth_order=v["butterworth_order"], butterworth_cutoff_hz=v["butterworth_cutoff_hz"],
-        sample_rate_hz=v["sample_rate_hz"], rate_method=RateMethod(v["rate_method"]), rate_window=v["rate_window"],
-        kalman=KalmanTuning(v["kalman_measurement_std_rad"], v["kalman_acceleration_psd"]), faults=faults)
-
-
-def _config_reason(values: Mapping[str, Any]) -> str | None:
+def config_reason(values: Mapping[str, Any]) -> str | None:
+    """Why these values make no consistent estimator (None: they do); also used by ``bag reprocess``."""
     try:
         config = config_from_parameters(values)
     except (SoftinductError, ValueError) as err:
@@ -186,9 +128,9 @@ class JointEstimatorNode(SoftinductNode):
     """Estimates the joint state once per input scan."""
 
     def __init__(self, **node_kwargs: Any) -> None:
-        super().__init__("joint_estimator", PARAMETERS, consistency=[_config_reason], **node_kwargs)
+        super().__init__("joint_estimator", PARAMETERS, consistency=[config_reason], **node_kwargs)
         self._configure()
-        self._pressures: tuple[float, np.ndarray] | None = None
+        self._pressures: tuple[float, list[float]] | None = None
         self._joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
         self._estimate_pub = self.create_publisher(JointEstimate, "joint_estimate", OUTPUT_QOS)
         if self._config.mode in (JointMode.REVOLUTE, JointMode.CONTINUUM):
@@ -205,34 +147,41 @@ class JointEstimatorNode(SoftinductNode):
     def _configure(self) -> None:
         self._config = config_from_parameters(self.params.values())
         self._estimator = JointEstimator(self._config)
-        self._joint_names = list(self.params["joint_names"] or _DEFAULT_JOINTS.get(self._config.mode, ["position"]))
+        self._joint_names = list(self.params["joint_names"] or DEFAULT_JOINT_NAMES.get(self._config.mode, ["position"]))
+        self._actuator_names = list(self._config.input_names)
+        self._inputs = InputPicker(self._config.input_names)
+        self._pressure_inputs = InputPicker(self._config.input_names)
+        self._needs_pressures = self._config.mode is JointMode.REVOLUTE and self._config.revolute.compensate
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Rebuild the estimator (its filter and rate state restart)."""
         self._configure()
 
     def _on_pressures(self, msg: PressureArray) -> None:
-        table = dict(zip(msg.names, msg.pressure_pa))
-        values = np.array([table.get(n, math.nan) for n in self._config.input_names], dtype=float)
+        values = self._pressure_inputs.pick(msg.names, msg.pressure_pa)
         self._pressures = (self.get_clock().now().nanoseconds * 1e-9, values)
 
-    def _fresh_pressures(self) -> np.ndarray:
+    def _fresh_pressures(self) -> list[float]:
         if self._pressures is None:
-            return np.full(2, np.nan)
+            return _NAN2
         received_s, values = self._pressures
         age_s = self.get_clock().now().nanoseconds * 1e-9 - received_s
-        return values if age_s <= self.params["pressure_timeout_s"] else np.full(2, np.nan)
+        return values if age_s <= self.params["pressure_timeout_s"] else _NAN2
 
     def _on_lengths(self, msg: ActuatorLengthArray) -> None:
-        x = JointEstimator.input_vector(msg.names, msg.length_m, msg.valid, self._config.input_names)
-        pressures = self._fresh_pressures() if self._config.mode is JointMode.REVOLUTE else np.full(2, np.nan)
-        if self._config.mode is JointMode.REVOLUTE and not np.all(np.isfinite(pressures)) and self._config.revolute.compensate:
-            x = np.full(2, np.nan)  # no compensation possible without pressures
+        if not self.admit_stamp(msg.header.stamp, "actuator lengths"):
+            return
+        x = self._inputs.pick(msg.names, msg.length_m, msg.valid)
+        pressures = self._fresh_pressures() if self._config.mode is JointMode.REVOLUTE else _NAN2
+        if self._needs_pressures and not all(math.isfinite(p) for p in pressures):
+            x = _NAN2  # no compensation possible without pressures
         self._publish(msg.header, self._estimator.step(_stamp_s(msg.header.stamp), x, pressures))
 
     def _on_inductance(self, msg: InductanceArray) -> None:
+        if not self.admit_stamp(msg.header.stamp, "inductance scan"):
+            return
         valid = [flags == 0 for flags in msg.error_flags]
-        x = JointEstimator.input_vector(msg.channel_names, msg.inductance_h, valid, self._config.input_names)
+        x = self._inputs.pick(msg.channel_names, msg.inductance_h, valid)
         self._publish(msg.header, self._estimator.step(_stamp_s(msg.header.stamp), x))
 
     def _publish(self, header: Any, out: JointOutput) -> None:
@@ -253,7 +202,7 @@ class JointEstimatorNode(SoftinductNode):
         msg.mode = self._config.mode.value
         msg.joint_names = self._joint_names
         msg.position, msg.velocity, msg.valid = out.position.tolist(), out.velocity.tolist(), out.valid.tolist()
-        msg.actuator_names = list(self._config.input_names)
+        msg.actuator_names = self._actuator_names
         msg.actuator_position = out.actuator_position.tolist()
         msg.actuator_force_n = out.actuator_force_n.tolist()
         msg.connection_stretch_m = out.connection_stretch_m.tolist()
@@ -271,7 +220,7 @@ class JointEstimatorNode(SoftinductNode):
         message = last.status_message if last is not None and last.status_message else \
             ("ok" if self._published else "no input yet")
         self.publish_diagnostics([self.status("estimate", level, message, published=self._published,
-                                              invalid=self._invalid, faulty=",".join(faulty))])
+                                              invalid=self._invalid, faulty=",".join(faulty)), self.stamp_status()])
         self._published = self._invalid = 0
 
 

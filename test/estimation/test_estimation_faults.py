@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
-from softinduct_ros.estimation.faults import FaultConfig, RedundancyMonitor, suspects
+from softinduct_ros.estimation.errors import EstimationConfigError
+from softinduct_ros.estimation.faults import FaultConfig, RedundancyMonitor, suspects, taut
 
 BIAS_RAD = math.radians(10.0)
 
@@ -59,3 +61,33 @@ def test_flag_clears_after_agreement_for_recovery_time() -> None:
 def test_two_sensors_moving_apart_alike_are_both_suspect() -> None:
     result = suspects([0.1, -0.1], [0.0, 0.0], FaultConfig(threshold=0.05))
     assert list(result) == [True, True]
+
+
+def test_slack_scans_are_not_judged() -> None:
+    monitor = RedundancyMonitor(2)
+    for k in range(100):  # vented muscles: slack cables, angles +-1.1 rad apart for 1 s
+        status = monitor.update(k * 0.01, [1.1, -1.1], judge=False)
+    assert list(status.healthy) == [True, True] and not status.suspect.any()
+
+
+def test_a_flag_survives_unjudged_scans() -> None:
+    monitor = RedundancyMonitor(2)
+    for k in range(50):
+        monitor.update(k * 0.01, [0.0, 0.0])
+    for k in range(50, 100):
+        monitor.update(k * 0.01, [0.0, BIAS_RAD])
+    for k in range(100, 300):  # agreement, but not judged: the flag is not cleared
+        status = monitor.update(k * 0.01, [0.0, 0.0], judge=False)
+    assert list(status.healthy) == [True, False]
+
+
+def test_the_pressure_gate_closes_below_the_threshold_only() -> None:
+    config = FaultConfig(min_pressure_pa=0.08e6)
+    assert taut([0.1e6, 0.2e6], config)
+    assert not taut([0.1e6, 0.05e6], config)
+    assert taut([math.nan, math.nan], config)  # no pressure measured: nothing to gate on
+
+
+def test_a_negative_gate_pressure_is_refused() -> None:
+    with pytest.raises(EstimationConfigError, match="min_pressure_pa must be finite and >= 0 Pa"):
+        FaultConfig(min_pressure_pa=-1.0)

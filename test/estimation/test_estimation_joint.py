@@ -65,3 +65,18 @@ def test_butterworth_input_filter_settles_on_a_constant() -> None:
 def test_bellows_mode_needs_a_calibration() -> None:
     with pytest.raises(EstimationConfigError, match="calibrate"):
         JointEstimatorConfig(JointMode.BELLOWS, ("L_1a", "L_2a", "L_3b", "L_4b"))
+
+
+def _disagreeing_scans(estimator: JointEstimator, pressure_pa: float) -> object:
+    """1 s of slack-cable scans: the two muscles' angles 1.1 rad apart (seen with vented muscles)."""
+    lengths = _lengths(0.0) + np.array([-R * 1.1, -R * 1.1])  # both contracted: +1.1 and -1.1 rad
+    for k in range(250):
+        out = estimator.step(k * 0.004, lengths, [pressure_pa, pressure_pa])
+    return out
+
+
+def test_vented_muscles_are_not_flagged_and_pressurised_ones_are() -> None:
+    vented = _disagreeing_scans(_revolute(), 0.01e6)
+    assert list(vented.actuator_healthy) == [True, True] and vented.valid[0]
+    pressurised = _disagreeing_scans(_revolute(), 0.2e6)
+    assert not any(pressurised.actuator_healthy) and not pressurised.valid[0]

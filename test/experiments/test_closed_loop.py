@@ -16,11 +16,22 @@ import numpy as np
 import pytest
 
 from softinduct_ros.cli.simulate import default_params_file
-from softinduct_ros.experiments.beds import FeedbackKind, LoopMode
+from softinduct_ros.control.configuration import CONTROLLER_DEFAULTS
+from softinduct_ros.estimation.configuration import FORCE_TERMS
+from softinduct_ros.estimation.fits import read_ros_parameters
+from softinduct_ros.experiments.beds import FeedbackKind, LoopMode, bed_of
 from softinduct_ros.experiments.calibrate_bed import BedCalibration, read_parameters
-from softinduct_ros.experiments.closed_loop import ExperimentConfig, ExperimentResult, reference_for, run_experiment
+from softinduct_ros.experiments.closed_loop import (
+    ExperimentConfig,
+    ExperimentResult,
+    reference_for,
+    run_experiment,
+    sensing_config,
+)
 from softinduct_ros.experiments.errors import ExperimentConfigError
 from softinduct_ros.sim.protocols import BedKind
+
+REVOLUTE_SIM = default_params_file(BedKind.REVOLUTE).parents[1] / "revolute_sim.yaml"
 
 
 @cache
@@ -32,7 +43,7 @@ def _calibration(kind: BedKind) -> BedCalibration:
 def _trial(mode: LoopMode, feedback: FeedbackKind = FeedbackKind.ESTIMATE, steps: int = 2,
            step_duration_s: float = 4.0) -> ExperimentResult:
     config = ExperimentConfig(mode, feedback, steps=steps, step_duration_s=step_duration_s, settle_s=3.0)
-    return run_experiment(config, _calibration(mode.bed))
+    return run_experiment(config, _calibration(bed_of(mode)))
 
 
 def _steady_deg(result: ExperimentResult) -> float:
@@ -89,7 +100,8 @@ def test_the_default_protocol_is_the_seeds() -> None:
 
 @pytest.mark.parametrize(("change", "match"), [
     ({"steps": 0}, "steps = 0"), ({"end_mass_kg": 12.0}, "end_mass_kg"), ({"step_duration_s": 0.001}, "step_duration_s"),
-    ({"load_torque_n_m": math.nan}, "load_torque_n_m"),
+    ({"load_torque_n_m": math.nan}, "load_torque_n_m"), ({"vented_s": -1.0}, "vented_s = -1.0 must be in"),
+    ({"control_period_s": -0.004}, "control_period_s = -0.004 must be in"),
 ])
 def test_invalid_trial_options_are_refused(change: dict[str, float], match: str) -> None:
     with pytest.raises(ExperimentConfigError, match=match):
@@ -99,3 +111,48 @@ def test_invalid_trial_options_are_refused(change: dict[str, float], match: str)
 def test_a_calibration_of_another_bed_is_refused() -> None:
     with pytest.raises(ExperimentConfigError, match="continuum calibration cannot run"):
         run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1), _calibration(BedKind.CONTINUUM))
+
+
+def _from_vented(estimator: dict) -> ExperimentResult:
+    """One step after 3 s with vented muscles (the graph's plant runs before the controller starts)."""
+    config = ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1, step_duration_s=4.0, settle_s=3.0, vented_s=3.0,
+                              estimator_parameters=estimator)
+    return run_experiment(config, _calibration(BedKind.REVOLUTE))
+
+
+def test_the_loop_starts_from_vented_muscles_with_revolute_sims_redundancy_check() -> None:
+    estimator = read_ros_parameters(REVOLUTE_SIM, "joint_estimator")
+    assert estimator["fault_detection"] is True
+    result = _from_vented(estimator)
+    assert result.extras["max_valve_pressure_pa"] > 0.1e6
+    assert _steady_deg(result) < 1.73 + 2 * 0.69
+
+
+def test_without_the_pressure_gate_slack_cables_stall_the_loop() -> None:
+    estimator = read_ros_parameters(REVOLUTE_SIM, "joint_estimator") | {"fault_min_pressure_pa": 0.0}
+    result = _from_vented(estimator)
+    assert result.extras["max_valve_pressure_pa"] == 0.0  # both muscles flagged: the controller holds 0 Pa
+    assert _steady_deg(result) > 10.0
+
+
+def test_the_calibration_file_feeds_both_nodes_the_same_fitted_muscles() -> None:
+    estimator = read_ros_parameters(default_params_file(BedKind.REVOLUTE), "joint_estimator")
+    controller = read_ros_parameters(default_params_file(BedKind.REVOLUTE), "controller")
+    for name in [f"force_{term}" for term in FORCE_TERMS]:
+        assert controller[name] == estimator[name] != CONTROLLER_DEFAULTS[name]  # fitted, not Table 5.2
+    assert controller["extended_length_m"] == estimator["extended_length_m"]
+    assert controller["revolute.neutral_length_m"] == estimator["neutral_length_m"]
+    assert controller["revolute.compliance_m_per_n"] == estimator["compliance_m_per_n"]
+
+
+def test_an_unknown_estimator_parameter_is_refused() -> None:
+    with pytest.raises(ExperimentConfigError, match="not joint_estimator parameters"):
+        run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1, estimator_parameters={"fault_treshold": 1.0}),
+                       _calibration(BedKind.REVOLUTE))
+
+
+def test_the_sensing_rate_can_match_a_graph_deployment() -> None:
+    seed = sensing_config(ExperimentConfig(LoopMode.REVOLUTE_PID))
+    graph = sensing_config(ExperimentConfig(LoopMode.REVOLUTE_PID, sensing_rate_hz=500.0))
+    assert seed.sensing_rate_hz == 1000.0 and graph.sensing_rate_hz == 500.0  # §5.2.4: 1 kHz
+    assert graph.tank_capacitance_f == seed.tank_capacitance_f

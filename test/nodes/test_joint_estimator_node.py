@@ -43,7 +43,8 @@ def run_graph(processes: ProcessGroup, kind: str) -> dict[str, list[dict]]:
 
 
 def _is_scan_stamp(stamp: list[int]) -> bool:
-    return stamp[1] == 1000 * (stamp[0] - 1000)
+    """The probe marks every scan stamp with nanosec % 1000 == 777 (SCAN_STAMP_MARK_NS)."""
+    return stamp[1] % 1000 == 777
 
 
 @pytest.mark.ros
@@ -106,17 +107,26 @@ def test_bellows_mode_estimates_halves_with_the_scan_stamp(ros_context: Context)
                            frequency_hz=[3e6] * 4, error_flags=[0] * 4,
                            inductance_h=[4e-6 * (1 + 0.8 * 0.1), 4e-6 * (1 - 0.8 * 0.05), 4e-6 * (1 - 0.8 * 0.1),
                                          4e-6 * (1 + 0.8 * 0.05)])
-    scan.header.stamp.sec, scan.header.stamp.nanosec = 42, 7
-    _spin_until(ros_context, [node, probe], lambda: bool(got), lambda: pub.publish(scan))
+    sent: set[tuple[int, int]] = set()
+
+    def publish() -> None:
+        scan.header.stamp = node.get_clock().now().to_msg()
+        sent.add((scan.header.stamp.sec, scan.header.stamp.nanosec))
+        pub.publish(scan)
+
+    _spin_until(ros_context, [node, probe], lambda: bool(got), publish)
     msg = got[0]
-    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (42, 7)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) in sent
     assert (msg.u_a, msg.v_a, msg.u_b, msg.v_b) == pytest.approx((0.05, 0.1, 0.05, 0.1), abs=1e-6)
     assert list(msg.joint_names) == ["u", "v"] and list(msg.position) == pytest.approx([0.1, 0.2], abs=1e-5)
     assert msg.lateral_offset_x_m > 0.0
 
 
 def test_biased_muscle_is_flagged_on_diagnostics_and_estimate(ros_context: Context) -> None:
-    node = JointEstimatorNode(context=ros_context, parameter_overrides=[Parameter("compensate", value=False)])
+    # A synthetic 100 Hz time base in the stamps (the fault timers run on them): stamp checks off.
+    node = JointEstimatorNode(context=ros_context, parameter_overrides=[
+        Parameter("compensate", value=False), Parameter("max_stamp_age_s", value=0.0),
+        Parameter("max_future_stamp_s", value=0.0)])
     probe = rclpy.create_node("fault_probe", context=ros_context)
     estimates: list[JointEstimate] = []
     warnings: list[str] = []

@@ -78,6 +78,7 @@ COMMANDS = {
     "bag play": ["bag", "play"],
     "report": ["report"],
     "calibrate": ["calibrate", "--preset", "muscle-length", "-o", "{tmp}/out.yaml"],
+    "bag reprocess": ["bag", "reprocess", "-o", "{tmp}/reprocessed"],
 }
 
 

@@ -20,7 +20,8 @@ from sensor_msgs.msg import JointState
 from softinduct_msgs.msg import ActuatorLengthArray, JointEstimate, PressureArray
 
 NAMES = ["muscle_1", "muscle_2"]
-STAMP = (1234, 5678)
+#: nanosec % 1000 of every estimate stamp the probe sends (stamped now, so that it is fresh).
+STAMP_MARK_NS = 777
 NEUTRAL_LENGTHS_M = [0.23618, 0.24164]
 
 
@@ -36,6 +37,7 @@ class Probe:
         self.node.create_subscription(PressureArray, "/pressure_setpoint", self._on_output, 100)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 20)
         self.sending = True
+        self.sent_stamps: set[tuple[int, int]] = set()
         self.node.create_timer(0.01, self._send)
 
     def _on_output(self, msg: PressureArray) -> None:
@@ -52,7 +54,9 @@ class Probe:
         self.reference_pub.publish(JointState(name=["joint"], position=[0.1]))
         estimate = JointEstimate(joint_names=["joint"], position=[0.0], valid=[True],
                                  actuator_names=NAMES, actuator_force_n=[10.0, 10.0])
-        estimate.header.stamp.sec, estimate.header.stamp.nanosec = STAMP
+        estimate.header.stamp = self.node.get_clock().now().to_msg()
+        estimate.header.stamp.nanosec = estimate.header.stamp.nanosec // 1000 * 1000 + STAMP_MARK_NS
+        self.sent_stamps.add((estimate.header.stamp.sec, estimate.header.stamp.nanosec))
         self.estimate_pub.publish(estimate)
         self.lengths_pub.publish(ActuatorLengthArray(names=NAMES, length_m=NEUTRAL_LENGTHS_M, valid=[True, True]))
 
@@ -101,7 +105,8 @@ def gains(probe: Probe) -> dict:
 
 def stamps(probe: Probe) -> dict:
     started = probe.spin(20.0, lambda: len(probe.outputs) > 20)
-    return {"started": started, "stamps": sorted({stamp for stamp, _ in probe.outputs})}
+    return {"started": started, "outputs": len(probe.outputs),
+            "foreign_stamps": sorted({stamp for stamp, _ in probe.outputs} - probe.sent_stamps)}
 
 
 def stale(probe: Probe) -> dict:
