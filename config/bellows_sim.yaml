@@ -30,7 +30,8 @@ joint_estimator:
 controller:
   ros__parameters:
     mode: bellows_rate              # Eqs 6.14-6.16: dP/dt = a_p (k_p e + k_d e-dot) on (u, v)
-    feedback: estimate              # estimate (inductance) | ground_truth (/sim/ground_truth: needs joint_names u_imu, v_imu)
+    feedback: estimate              # estimate (inductance) | ground_truth (/sim/ground_truth, read as ground_truth_names)
+    ground_truth_names: [u_imu, v_imu]   # with feedback ground_truth: the IMU, as the seed's Ch VI baseline
     joint_names: [u, v]
     actuator_names: [bellows_1, bellows_2, bellows_3, bellows_4]
     rate_hz: 66.66666666666667      # §6.4.3: 15 ms loop [Hz]
