@@ -51,6 +51,8 @@ def test_simulated_graph_commands_pressure_and_tracks_the_reference(
     bag = tmp_path / "bag"
     reference, estimate = _positions(bag, "/joint_reference")[-1], _positions(bag, "/joint_estimate")
     assert _peak_valve_pa(bag) > 20e3
+    estimate = estimate[np.all(np.isfinite(estimate), axis=1)]  # invalid (NaN) before the loop engages
+    assert len(estimate) > 10
     start_error = np.linalg.norm(reference - estimate[0])
     assert np.linalg.norm(reference - estimate[-1]) < 0.7 * start_error
 
