@@ -1,7 +1,7 @@
 """The simulated, replay and hardware launch files run as real processes (markers ros, slow).
 
 Each launch runs a one-step protocol and is judged on what it recorded or published: valves
-commanded with pressure, an estimate that moved toward the reference, re-computed lengths from
+commanded with pressure, an estimate that ends nearer the reference than half the step, re-computed lengths from
 a replayed bag, and a clean refusal when the I2C adapter does not exist. Loose checks only: the
 machine may be loaded.
 """
@@ -51,10 +51,13 @@ def test_simulated_graph_commands_pressure_and_tracks_the_reference(
     bag = tmp_path / "bag"
     reference, estimate = _positions(bag, "/joint_reference")[-1], _positions(bag, "/joint_estimate")
     assert _peak_valve_pa(bag) > 20e3
-    estimate = estimate[np.all(np.isfinite(estimate), axis=1)]  # invalid (NaN) before the loop engages
+    estimate = estimate[np.all(np.isfinite(estimate), axis=1)]  # invalid (NaN) until the loop engages
     assert len(estimate) > 10
-    start_error = np.linalg.norm(reference - estimate[0])
-    assert np.linalg.norm(reference - estimate[-1]) < 0.7 * start_error
+    # Both beds start straight (0 rad) and step away from it: the estimate must end nearer the
+    # reference than half the step (loose: one short step on a possibly loaded machine).
+    step = np.linalg.norm(reference)
+    assert step > 0.1
+    assert np.linalg.norm(reference - estimate[-1]) < 0.5 * step, (reference, estimate[-1])
 
 
 def test_replay_recomputes_actuator_lengths_from_a_recorded_bag(
