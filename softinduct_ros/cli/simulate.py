@@ -25,8 +25,9 @@ import numpy as np
 
 from softinduct_ros.cli.output import emit
 from softinduct_ros.cli.report import summary as report_summary
+from softinduct_ros.control.configuration import ControllerMode
 from softinduct_ros.estimation.fits import read_ros_parameters
-from softinduct_ros.experiments.beds import SEED_CONTROLLER, FeedbackKind, LoopMode, loop_parameters
+from softinduct_ros.experiments.beds import SEED_CONTROLLER, FeedbackKind, loop_parameters
 from softinduct_ros.experiments.calibrate_bed import (
     SweepData,
     calibrate,
@@ -75,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="write a rosbag2 MCAP bag of the graph's topics to this new folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     loop = parser.add_argument_group("closed loop (any of these runs the seed's step protocol)")
-    loop.add_argument("--controller", choices=[m.value for m in LoopMode], default=None,
+    loop.add_argument("--controller", choices=[m.value for m in ControllerMode], default=None,
                       help="controller (default: the seed's: revolute_pid, continuum_rate, bellows_rate)")
     loop.add_argument("--feedback", choices=[f.value for f in FeedbackKind], default=None,
                       help="estimate (inductance sensors, default) or ground_truth (encoder / camera / IMU)")
@@ -139,7 +140,7 @@ def lateral_trials(trace: Trace, cable_length_m: float) -> list[dict[str, float]
 
 
 def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_values: dict[str, Any]) -> ExperimentConfig:
-    mode = LoopMode(args.controller) if args.controller else SEED_CONTROLLER[kind]
+    mode = ControllerMode(args.controller) if args.controller else SEED_CONTROLLER[kind]
     optional = {"steps": args.steps, "step_duration_s": args.step_duration, "load_torque_n_m": args.load_torque,
                 "end_mass_kg": args.mass}
     return ExperimentConfig(mode, FeedbackKind(args.feedback or FeedbackKind.ESTIMATE.value), seed=args.seed,

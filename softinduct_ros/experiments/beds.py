@@ -47,7 +47,6 @@ __all__ = [
     "METRIC_TRUTH",
     "SEED_CONTROLLER",
     "FeedbackKind",
-    "LoopMode",
     "bed_of",
     "bellows_gains",
     "controller_values",
@@ -55,9 +54,6 @@ __all__ = [
     "loop_parameters",
     "safety_config",
 ]
-
-#: The loop's controllers are the controller node's modes.
-LoopMode = ControllerMode
 
 
 def bed_of(mode: ControllerMode) -> BedKind:
@@ -73,9 +69,9 @@ class FeedbackKind(enum.Enum):
 
 
 #: The seed's controller per bed (Eq 5.8; Eqs 5.14-5.16; Eqs 6.15-6.16).
-SEED_CONTROLLER: dict[BedKind, LoopMode] = {
-    BedKind.REVOLUTE: LoopMode.REVOLUTE_PID, BedKind.CONTINUUM: LoopMode.CONTINUUM_RATE,
-    BedKind.BELLOWS: LoopMode.BELLOWS_RATE,
+SEED_CONTROLLER: dict[BedKind, ControllerMode] = {
+    BedKind.REVOLUTE: ControllerMode.REVOLUTE_PID, BedKind.CONTINUUM: ControllerMode.CONTINUUM_RATE,
+    BedKind.BELLOWS: ControllerMode.BELLOWS_RATE,
 }
 #: Instrument used as ``ground_truth`` feedback: encoder (Eq 5.9), camera, IMU (the controller
 #: node's ``feedback_names`` on ``/sim/ground_truth``).

@@ -17,7 +17,7 @@ sampled every 4 ms from the protocol start; the metrics are
 holds (same stamps), so ``softinduct report`` gives the same numbers. Example::
 
     calibration = read_parameters("config/experiments/revolute.yaml", BedKind.REVOLUTE)
-    result = run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID), calibration)
+    result = run_experiment(ExperimentConfig(ControllerMode.REVOLUTE_PID), calibration)
     math.degrees(result.report.steady_mean_rad)
 """
 
@@ -32,7 +32,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from softinduct_ros.control.configuration import ControlInput, build_controller, control_step
+from softinduct_ros.control.configuration import ControlInput, ControllerMode, build_controller, control_step
 from softinduct_ros.control.reference import (
     PROTOCOL_STEP_DURATION_S,
     BellowsLoadCase,
@@ -49,7 +49,6 @@ from softinduct_ros.experiments.beds import (
     FEEDBACK_TRUTH,
     METRIC_TRUTH,
     FeedbackKind,
-    LoopMode,
     bed_of,
     controller_values,
     estimator_values,
@@ -98,7 +97,7 @@ class ExperimentConfig:
         estimator_parameters: joint_estimator node parameter overrides (``fault_detection``, ...).
     """
 
-    mode: LoopMode
+    mode: ControllerMode
     feedback: FeedbackKind = FeedbackKind.ESTIMATE
     steps: int | None = None
     step_duration_s: float = PROTOCOL_STEP_DURATION_S

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from softinduct_ros.cli.simulate import default_params_file
-from softinduct_ros.control.configuration import CONTROLLER_DEFAULTS
+from softinduct_ros.control.configuration import CONTROLLER_DEFAULTS, ControllerMode
 from softinduct_ros.estimation.configuration import FORCE_TERMS
 from softinduct_ros.estimation.fits import read_ros_parameters
-from softinduct_ros.experiments.beds import FeedbackKind, LoopMode, bed_of
+from softinduct_ros.experiments.beds import FeedbackKind, bed_of
 from softinduct_ros.experiments.calibrate_bed import BedCalibration, read_parameters
 from softinduct_ros.experiments.closed_loop import (
     ExperimentConfig,
@@ -40,7 +40,7 @@ def _calibration(kind: BedKind) -> BedCalibration:
 
 
 @cache
-def _trial(mode: LoopMode, feedback: FeedbackKind = FeedbackKind.ESTIMATE, steps: int = 2,
+def _trial(mode: ControllerMode, feedback: FeedbackKind = FeedbackKind.ESTIMATE, steps: int = 2,
            step_duration_s: float = 4.0) -> ExperimentResult:
     config = ExperimentConfig(mode, feedback, steps=steps, step_duration_s=step_duration_s, settle_s=3.0)
     return run_experiment(config, _calibration(bed_of(mode)))
@@ -51,41 +51,41 @@ def _steady_deg(result: ExperimentResult) -> float:
 
 
 def test_revolute_smart_braid_loop_tracks_the_steps() -> None:
-    result = _trial(LoopMode.REVOLUTE_PID)
+    result = _trial(ControllerMode.REVOLUTE_PID)
     assert len(result.report.steps) == 2
     assert _steady_deg(result) < 1.73 + 2 * 0.69
     assert result.extras["max_valve_pressure_pa"] <= 0.31e6
 
 
 def test_encoder_feedback_tracks_at_least_as_well_as_the_smart_braids() -> None:
-    encoder = _steady_deg(_trial(LoopMode.REVOLUTE_PID, FeedbackKind.GROUND_TRUTH))
-    assert encoder <= _steady_deg(_trial(LoopMode.REVOLUTE_PID))
+    encoder = _steady_deg(_trial(ControllerMode.REVOLUTE_PID, FeedbackKind.GROUND_TRUTH))
+    assert encoder <= _steady_deg(_trial(ControllerMode.REVOLUTE_PID))
 
 
 @pytest.mark.slow
 def test_joint_controller_holds_the_preload_where_independent_pids_drift() -> None:
-    pid, joint = _trial(LoopMode.REVOLUTE_PID, steps=3), _trial(LoopMode.REVOLUTE_JOINT, steps=3)
+    pid, joint = _trial(ControllerMode.REVOLUTE_PID, steps=3), _trial(ControllerMode.REVOLUTE_JOINT, steps=3)
     assert joint.extras["steady_preload_abs_error_n"] < 2.0
     assert pid.extras["steady_preload_abs_error_n"] > 2.0 * joint.extras["steady_preload_abs_error_n"]
     assert _steady_deg(joint) < 1.73 + 2 * 0.69
 
 
 def test_continuum_feedback_beats_feedforward() -> None:
-    feedback = _steady_deg(_trial(LoopMode.CONTINUUM_RATE, step_duration_s=8.0))
+    feedback = _steady_deg(_trial(ControllerMode.CONTINUUM_RATE, step_duration_s=8.0))
     assert feedback < 1.25 + 2 * 0.63
-    assert _steady_deg(_trial(LoopMode.CONTINUUM_FEEDFORWARD, step_duration_s=8.0)) > 2.0 * feedback
+    assert _steady_deg(_trial(ControllerMode.CONTINUUM_FEEDFORWARD, step_duration_s=8.0)) > 2.0 * feedback
 
 
 def test_bellows_loop_tracks_the_orientation_steps() -> None:
-    result = _trial(LoopMode.BELLOWS_RATE)
+    result = _trial(ControllerMode.BELLOWS_RATE)
     assert _steady_deg(result) < 2.98 + 2 * 1.46
     assert result.extras["max_valve_pressure_pa"] <= 0.41e6
 
 
 @pytest.mark.parametrize("kind", list(BedKind))
 def test_reference_is_named_after_the_measured_truth_and_truncated(kind: BedKind) -> None:
-    mode = {BedKind.REVOLUTE: LoopMode.REVOLUTE_PID, BedKind.CONTINUUM: LoopMode.CONTINUUM_RATE,
-            BedKind.BELLOWS: LoopMode.BELLOWS_RATE}[kind]
+    mode = {BedKind.REVOLUTE: ControllerMode.REVOLUTE_PID, BedKind.CONTINUUM: ControllerMode.CONTINUUM_RATE,
+            BedKind.BELLOWS: ControllerMode.BELLOWS_RATE}[kind]
     reference = reference_for(ExperimentConfig(mode, steps=25, step_duration_s=2.0))
     assert len(reference.values) == 25 and reference.total_duration_s == pytest.approx(50.0)
     assert reference.names == (("u_imu", "v_imu") if kind is BedKind.BELLOWS else ("alpha",))
@@ -93,8 +93,8 @@ def test_reference_is_named_after_the_measured_truth_and_truncated(kind: BedKind
 
 
 def test_the_default_protocol_is_the_seeds() -> None:
-    assert len(reference_for(ExperimentConfig(LoopMode.REVOLUTE_PID)).values) == 21
-    bellows_9kg = reference_for(ExperimentConfig(LoopMode.BELLOWS_RATE, end_mass_kg=9.0))
+    assert len(reference_for(ExperimentConfig(ControllerMode.REVOLUTE_PID)).values) == 21
+    bellows_9kg = reference_for(ExperimentConfig(ControllerMode.BELLOWS_RATE, end_mass_kg=9.0))
     assert len(bellows_9kg.values) == 10 and np.max(np.degrees(bellows_9kg.values)) == pytest.approx(25.0)
 
 
@@ -105,17 +105,17 @@ def test_the_default_protocol_is_the_seeds() -> None:
 ])
 def test_invalid_trial_options_are_refused(change: dict[str, float], match: str) -> None:
     with pytest.raises(ExperimentConfigError, match=match):
-        ExperimentConfig(LoopMode.REVOLUTE_PID, **change)  # type: ignore[arg-type]
+        ExperimentConfig(ControllerMode.REVOLUTE_PID, **change)  # type: ignore[arg-type]
 
 
 def test_a_calibration_of_another_bed_is_refused() -> None:
     with pytest.raises(ExperimentConfigError, match="continuum calibration cannot run"):
-        run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1), _calibration(BedKind.CONTINUUM))
+        run_experiment(ExperimentConfig(ControllerMode.REVOLUTE_PID, steps=1), _calibration(BedKind.CONTINUUM))
 
 
 def _from_vented(estimator: dict) -> ExperimentResult:
     """One step after 3 s with vented muscles (the graph's plant runs before the controller starts)."""
-    config = ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1, step_duration_s=4.0, settle_s=3.0, vented_s=3.0,
+    config = ExperimentConfig(ControllerMode.REVOLUTE_PID, steps=1, step_duration_s=4.0, settle_s=3.0, vented_s=3.0,
                               estimator_parameters=estimator)
     return run_experiment(config, _calibration(BedKind.REVOLUTE))
 
@@ -147,12 +147,12 @@ def test_the_calibration_file_feeds_both_nodes_the_same_fitted_muscles() -> None
 
 def test_an_unknown_estimator_parameter_is_refused() -> None:
     with pytest.raises(ExperimentConfigError, match="not joint_estimator parameters"):
-        run_experiment(ExperimentConfig(LoopMode.REVOLUTE_PID, steps=1, estimator_parameters={"fault_treshold": 1.0}),
+        run_experiment(ExperimentConfig(ControllerMode.REVOLUTE_PID, steps=1, estimator_parameters={"fault_treshold": 1.0}),
                        _calibration(BedKind.REVOLUTE))
 
 
 def test_the_sensing_rate_can_match_a_graph_deployment() -> None:
-    seed = sensing_config(ExperimentConfig(LoopMode.REVOLUTE_PID))
-    graph = sensing_config(ExperimentConfig(LoopMode.REVOLUTE_PID, sensing_rate_hz=500.0))
+    seed = sensing_config(ExperimentConfig(ControllerMode.REVOLUTE_PID))
+    graph = sensing_config(ExperimentConfig(ControllerMode.REVOLUTE_PID, sensing_rate_hz=500.0))
     assert seed.sensing_rate_hz == 1000.0 and graph.sensing_rate_hz == 500.0  # §5.2.4: 1 kHz
     assert graph.tank_capacitance_f == seed.tank_capacitance_f
