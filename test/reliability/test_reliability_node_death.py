@@ -17,7 +17,7 @@ import signal
 
 import pytest
 from reliability_figures import record_figure
-from reliability_graph import Graph, Monitor, now_s, safe_after
+from reliability_graph import OVERRIDES, Graph, Monitor, now_s, safe_after
 from ros_testing import ProcessGroup
 
 pytestmark = pytest.mark.ros
@@ -25,6 +25,11 @@ pytestmark = pytest.mark.ros
 LIMIT_PA = 0.31e6
 TIMEOUT_S = 0.5  # config/pneumatics.yaml command_timeout_s
 LOOSE_S = 0.25  # default suite: the figure may exceed the watchdog by this much on a loaded machine
+# Sensing at the seed's 250 Hz control rate: seven processes at 1 kHz saturate a 2-core CI machine, the
+# chain's latency then exceeds the nodes' 0.5 s max_stamp_age_s and a restarted loop stays vented (seen
+# once in a fresh-clone run: the estimator rejected 1.02 s old lengths after the calibration restart).
+DEATH_OVERRIDES = {**OVERRIDES, "ldc1614_reader": ("sample_rate_hz:=250.0",),
+                   "joint_estimator": (*OVERRIDES["joint_estimator"], "sample_rate_hz:=250.0")}
 TIGHT_S = 0.02  # timing test: the issue's bound
 VICTIMS = ("ldc1614_reader", "calibration", "joint_estimator", "controller")
 SAFETY = "pneumatics: safety"
@@ -72,7 +77,7 @@ def _restart(graph: Graph, monitor: Monitor, victim: str) -> float:
 def _kill_in_turn(processes: ProcessGroup) -> list[dict]:
     """One graph; kill -9 each victim in turn, check the rest keeps running, restart it."""
     monitor = Monitor(processes)
-    graph = Graph(processes)
+    graph = Graph(processes, overrides=DEATH_OVERRIDES)
     assert monitor.wait(lambda: _pressurised(monitor, 0.0), 60.0), graph.logs()
     results = []
     for victim in VICTIMS:
