@@ -9,7 +9,11 @@ well below 1 ms per scan on one core. This times each on seeded synthetic inputs
 configuration: 10 Hz Butterworth, fault detection with the pressure gate, compliance
 compensation, 5-point moving-average rate), continuum (Eq 5.10), continuum_inductance (Eq 5.11)
 and bellows (Eq 6.2 with a calibration fitted on synthetic data), and the controllers
-revolute_pid, revolute_joint, continuum_rate and bellows_rate with their seed defaults.
+revolute_pid, revolute_joint, continuum_rate and bellows_rate with their seed defaults. The
+bellows composition is also timed alone, the vectorised reference
+:func:`~softinduct_ros.estimation.bellows.estimate_bellows` against the per-scan
+:class:`~softinduct_ros.estimation.bellows.BellowsEstimator` on the same scans in the same run,
+with the speed-up and the largest difference of their outputs.
 
 Run: ``.venv/bin/python -m softinduct_ros.bench.pipeline [steps]``.
 """
@@ -32,7 +36,13 @@ from softinduct_ros.control.configuration import (
     control_step,
     controller_parameters,
 )
-from softinduct_ros.estimation.bellows import BELLOWS_TARGETS, fit_bellows_calibration
+from softinduct_ros.estimation.bellows import (
+    BELLOWS_TARGETS,
+    BellowsCalibration,
+    BellowsEstimator,
+    estimate_bellows,
+    fit_bellows_calibration,
+)
 from softinduct_ros.estimation.configuration import config_from_parameters, estimator_parameters
 from softinduct_ros.estimation.joint import JointEstimator, JointEstimatorConfig, JointMode, RateMethod
 from softinduct_ros.estimation.lengths import LengthCalibration, lengths_from_scan
@@ -45,15 +55,19 @@ CONTROLLER_MODES = (ControllerMode.REVOLUTE_PID, ControllerMode.REVOLUTE_JOINT, 
 _BELLOWS_CHANNELS = ("L_1a", "L_2a", "L_3b", "L_4b")
 
 
+def _bellows_calibration() -> BellowsCalibration:
+    """Table 6.3 two-sensor models fitted on synthetic circuits (each linear in its own component)."""
+    rng = np.random.default_rng(0)
+    parts = {t: rng.uniform(-0.2, 0.2, 300) for t in BELLOWS_TARGETS}
+    signs = {"L_1a": ("v_a", 1.0), "L_2a": ("u_a", -1.0), "L_3b": ("v_b", -1.0), "L_4b": ("u_b", 1.0)}
+    return fit_bellows_calibration({c: 1e-5 * (1 + s * 0.8 * parts[t]) for c, (t, s) in signs.items()}, parts)
+
+
 def estimator_config(mode: str) -> JointEstimatorConfig:
     """The estimator of ``mode`` as the module docstring configures it."""
     if mode == "bellows":
-        rng = np.random.default_rng(0)
-        parts = {t: rng.uniform(-0.2, 0.2, 300) for t in BELLOWS_TARGETS}
-        signs = {"L_1a": ("v_a", 1.0), "L_2a": ("u_a", -1.0), "L_3b": ("v_b", -1.0), "L_4b": ("u_b", 1.0)}
-        circuits = {c: 1e-5 * (1 + s * 0.8 * parts[t]) for c, (t, s) in signs.items()}
-        return JointEstimatorConfig(JointMode.BELLOWS, _BELLOWS_CHANNELS, bellows=fit_bellows_calibration(
-            circuits, parts), rate_method=RateMethod.REGRESSION, rate_window=10)
+        return JointEstimatorConfig(JointMode.BELLOWS, _BELLOWS_CHANNELS, bellows=_bellows_calibration(),
+                                    rate_method=RateMethod.REGRESSION, rate_window=10)
     overrides = {"mode": mode, "butterworth": mode == "revolute", "fault_detection": True}
     return config_from_parameters(estimator_parameters(overrides))
 
@@ -69,21 +83,41 @@ def _best_us(action: Callable[[int], Any], steps: int, repeats: int, setup: Call
     return best * 1e6
 
 
+def _swing(steps: int) -> tuple[np.ndarray, np.ndarray]:
+    t = np.arange(steps) * 1e-3
+    return t, np.sin(2 * np.pi * 0.5 * t)
+
+
+def _bellows_scans(swing: np.ndarray) -> list[list[float]]:
+    return (1e-5 * (1 + 0.1 * np.column_stack([swing, -swing, swing, -swing]))).tolist()
+
+
 def _estimator_us(mode: str, steps: int, repeats: int) -> float:
     config = estimator_config(mode)
-    t = np.arange(steps) * 1e-3
-    swing = np.sin(2 * np.pi * 0.5 * t)
+    t, swing = _swing(steps)
     if mode in ("revolute", "continuum"):
-        inputs = np.column_stack([0.25 - 0.01 * swing, 0.25 + 0.01 * swing])
+        x = np.column_stack([0.25 - 0.01 * swing, 0.25 + 0.01 * swing]).tolist()
     elif mode == "continuum_inductance":
-        inputs = np.column_stack([4.9e-6 + 1e-6 * swing, 4.9e-6 - 1e-6 * swing])
+        x = np.column_stack([4.9e-6 + 1e-6 * swing, 4.9e-6 - 1e-6 * swing]).tolist()
     else:
-        inputs = 1e-5 * (1 + 0.1 * np.column_stack([swing, -swing, swing, -swing]))
-    x = inputs.tolist()
+        x = _bellows_scans(swing)
     pressures = np.column_stack([1.5e5 + 5e4 * swing, 1.5e5 - 5e4 * swing]).tolist()
     state: dict[str, JointEstimator] = {}
     return _best_us(lambda i: state["e"].step(float(t[i]), x[i], pressures[i]), steps, repeats,
                     lambda: state.update(e=JointEstimator(config)))
+
+
+def _bellows_estimate(steps: int, repeats: int) -> dict[str, float]:
+    """``estimate_bellows`` (reference) vs ``BellowsEstimator.estimate`` (per scan): us per call, ratio, error."""
+    calibration = _bellows_calibration()
+    scans, fast = _bellows_scans(_swing(steps)[1]), BellowsEstimator(calibration, _BELLOWS_CHANNELS)
+    reference_us = _best_us(lambda i: estimate_bellows(calibration, _BELLOWS_CHANNELS, scans[i]), steps, repeats,
+                            lambda: None)
+    fast_us = _best_us(lambda i: fast.estimate(scans[i]), steps, repeats, lambda: None)
+    difference = max(abs(a - b) for scan in scans for a, b in zip(
+        estimate_bellows(calibration, _BELLOWS_CHANNELS, scan)[:8], fast.estimate(scan)[:8]))
+    return {"reference_us": reference_us, "fast_us": fast_us, "speedup": reference_us / fast_us,
+            "max_abs_difference": difference}
 
 
 def _controller_us(mode: ControllerMode, steps: int, repeats: int) -> float:
@@ -114,6 +148,7 @@ def run(steps: int = 3000, repeats: int = 3) -> dict[str, Any]:
         "estimator_us": {mode: _estimator_us(mode, steps, repeats) for mode in ESTIMATOR_MODES},
         "controller_us": {mode.value: _controller_us(mode, steps, repeats) for mode in CONTROLLER_MODES},
         "lengths_from_scan_us": _lengths_us(steps, repeats),
+        "bellows_estimate": _bellows_estimate(steps, repeats),
     }
 
 
@@ -128,6 +163,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     for mode, us in result["controller_us"].items():
         print(f"  control_step {mode:<29} {us:7.1f} us")
     print(f"  lengths_from_scan {'':<24} {result['lengths_from_scan_us']:7.1f} us")
+    bellows = result["bellows_estimate"]
+    print(f"  estimate_bellows (reference) {'':<13} {bellows['reference_us']:7.1f} us")
+    print(f"  BellowsEstimator.estimate {'':<16} {bellows['fast_us']:7.1f} us  ({bellows['speedup']:.1f}x, "
+          f"max |difference| {bellows['max_abs_difference']:.1e})")
     return result
 
 

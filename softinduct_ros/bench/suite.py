@@ -291,6 +291,9 @@ def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict
     figures += [figure(f"{kind} {mode} per call", us, "us", config)
                 for kind in ("estimator", "controller") for mode, us in cores[f"{kind}_us"].items()]
     figures.append(figure("lengths_from_scan per call", cores["lengths_from_scan_us"], "us", config))
+    bellows_estimate = cores["bellows_estimate"]
+    figures.append(figure("bellows estimate per scan (BellowsEstimator)", bellows_estimate["fast_us"], "us", config,
+                          bellows_estimate["reference_us"], "estimate_bellows (vectorised reference)"))
     return {"bellows": bellows_result, "sim": sim_result["real_time_factor"], "cores": cores}, figures
 
 

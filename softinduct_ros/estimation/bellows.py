@@ -10,6 +10,12 @@ Composition (Eq 6.2): the tip pose is ``g(u_b, v_b, h/2) g(u_a, v_a, h/2)`` (pro
 the base). The tip orientation is reported as its rotation vector ``(u, v)`` (Eq 6.1) and the
 lateral offset as the tip's ``(x, y)`` position: for the level, laterally displaced joint of
 §6.4.2 this is the displacement ``x`` that the seed measured (14 mm, estimated within 1.3 mm).
+
+Two paths give the same estimate: :func:`estimate_bellows` (numpy design matrices, the 4x4
+poses of :func:`compose_halves` and scipy's ``Rotation``; the reference) and, per scan,
+:class:`BellowsEstimator` (Python floats: precomputed polynomial tables and the closed-form
+composition :func:`tip_from_halves`), which decides validity identically and agrees to rounding
+(~1e-16 rad, m) at a small fraction of the cost.
 """
 
 from __future__ import annotations
@@ -24,18 +30,20 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from softinduct_ros.estimation.errors import EstimationConfigError
-from softinduct_ros.estimation.fits import CalibrationModel, ModelKind, fit_model
+from softinduct_ros.estimation.fits import CalibrationModel, ModelKind, ScalarModel, fit_model
 from softinduct_ros.models.bellows import SEED_JOINT, section_transform
 
 __all__ = [
     "BELLOWS_TARGETS",
     "BellowsCalibration",
     "BellowsEstimate",
+    "BellowsEstimator",
     "compose_halves",
     "estimate_bellows",
     "fit_bellows_calibration",
     "orientation_error_rad",
     "sensor_inputs",
+    "tip_from_halves",
 ]
 
 #: Calibrated components, in the order of the parameter file and of :class:`BellowsEstimate`.
@@ -140,6 +148,88 @@ def estimate_bellows(
     rotvec = Rotation.from_matrix(pose[:3, :3]).as_rotvec()
     return BellowsEstimate(*parts.values(), float(rotvec[0]), float(rotvec[1]),
                            float(pose[0, 3]), float(pose[1, 3]), True, ())
+
+
+def _half_rotation(u: float, v: float) -> tuple[float, float, float, float]:
+    """Half angle cosine, ``sin(theta/2) / theta``, ``zeta`` and ``gamma`` of one half (Eq 6.2)."""
+    theta = math.hypot(u, v)
+    half_sin = math.sin(0.5 * theta)
+    k = half_sin / theta if theta > 0.0 else 0.5
+    half_cos = math.cos(0.5 * theta)
+    return half_cos, k, 2.0 * k * half_cos, -2.0 * k * k  # zeta = sin(theta)/theta, gamma = (cos - 1)/theta^2
+
+
+def tip_from_halves(u_a: float, v_a: float, u_b: float, v_b: float, half_m: float) -> tuple[float, float, float, float]:
+    """Tip rotation vector ``(u, v)`` (rad) and position ``(x, y)`` (m) of Eq 6.2 on Python floats.
+
+    The closed form of ``compose_halves`` followed by the rotation vector of its rotation (Eq 6.1):
+    each half turns by ``theta = |(u, v)|`` about ``(u, v, 0) / theta``, so the tip quaternion is
+    ``q_b q_a`` with ``q = (cos(theta/2), sin(theta/2) (u, v, 0) / theta)`` and the tip position is
+    ``R_b p_a + p_b``, with ``p = h/2 (-gamma v, gamma u, zeta)`` and ``R_b``'s rows as in
+    :func:`~softinduct_ros.models.bellows.section_transform`. Agrees with ``compose_halves`` and
+    scipy's ``Rotation.as_rotvec`` to rounding (the rotation angle is taken in [0, pi]).
+
+    Args:
+        u_a, v_a: distal half's components (rad).
+        u_b, v_b: proximal half's components (rad).
+        half_m: arc length of one half, ``h / 2`` (m).
+    """
+    wa, ka, zeta_a, gamma_a = _half_rotation(u_a, v_a)
+    wb, kb, zeta_b, gamma_b = _half_rotation(u_b, v_b)
+    xa, ya, xb, yb = ka * u_a, ka * v_a, kb * u_b, kb * v_b
+    w, qx, qy, qz = wb * wa - (xb * xa + yb * ya), wb * xa + wa * xb, wb * ya + wa * yb, xb * ya - yb * xa
+    if w < 0.0:  # the same rotation with the angle in [0, pi], as scipy
+        w, qx, qy, qz = -w, -qx, -qy, -qz
+    norm = math.sqrt(qx * qx + qy * qy + qz * qz)
+    scale = 2.0 * math.atan2(norm, w) / norm if norm > 0.0 else 2.0  # angle / sin(angle / 2)
+    pa = (-gamma_a * half_m * v_a, gamma_a * half_m * u_a, zeta_a * half_m)
+    x = (gamma_b * v_b * v_b + 1.0) * pa[0] - gamma_b * u_b * v_b * pa[1] + zeta_b * v_b * pa[2] - gamma_b * half_m * v_b
+    y = -gamma_b * u_b * v_b * pa[0] + (gamma_b * u_b * u_b + 1.0) * pa[1] - zeta_b * u_b * pa[2] + gamma_b * half_m * u_b
+    return scale * qx, scale * qy, x, y
+
+
+class BellowsEstimator:
+    """:func:`estimate_bellows` for a fixed channel order on Python floats (the per-scan path).
+
+    The four component models become :class:`~softinduct_ros.estimation.fits.ScalarModel` tables
+    and the composition is :func:`tip_from_halves`, once per scan instead of numpy design
+    matrices and scipy's ``Rotation``. Validity decisions (missing, non-finite, outside the
+    widened range) are exactly :func:`estimate_bellows`'s; the values agree to rounding.
+
+    Args:
+        calibration: the four fitted components and the cable length.
+        channel_names: names of the inductances passed to :meth:`estimate`, in order.
+    """
+
+    def __init__(self, calibration: BellowsCalibration, channel_names: Sequence[str]) -> None:
+        self._names = tuple(channel_names)
+        self._half_m = calibration.cable_length_m / 2.0
+        margin = calibration.range_margin_fraction
+        self._models = [(t, calibration.models[t], ScalarModel(calibration.models[t], margin)) for t in BELLOWS_TARGETS]
+        self._components = self._indexed(len(self._names))
+
+    def _indexed(self, count: int) -> list[tuple[str, ScalarModel, list[int]]]:
+        """Per component: target, model, input positions among the first ``count`` names (-1: absent)."""
+        index = {name: i for i, name in enumerate(self._names[:count])}  # the last duplicate wins, as dict(zip())
+        return [(t, scalar, [index.get(n, -1) for n in model.input_names]) for t, model, scalar in self._models]
+
+    def estimate(self, inductance_h: Sequence[float]) -> BellowsEstimate:
+        """Half components and tip pose from one scan (H, in ``channel_names`` order, NaN if invalid).
+
+        A shorter or longer sequence is matched to the first names as :func:`estimate_bellows` does.
+        """
+        components = self._components if len(inductance_h) == len(self._names) else self._indexed(len(inductance_h))
+        parts, bad = [], []
+        for target, scalar, positions in components:
+            x = [float(inductance_h[i]) if i >= 0 else math.nan for i in positions]
+            value = scalar.evaluate(x) if scalar.in_range(x) else math.nan
+            if not math.isfinite(value):
+                value = math.nan
+                bad.append(target)
+            parts.append(value)
+        if bad:
+            return BellowsEstimate(*parts, math.nan, math.nan, math.nan, math.nan, False, tuple(bad))
+        return BellowsEstimate(*parts, *tip_from_halves(*parts, self._half_m), True, ())
 
 
 def fit_bellows_calibration(

@@ -43,6 +43,7 @@ __all__ = [
     "CalibrationModel",
     "FitScore",
     "ModelKind",
+    "ScalarModel",
     "design_matrix",
     "fit_connection_compliance",
     "fit_model",
@@ -213,6 +214,53 @@ class CalibrationModel:
             if isinstance(err, EstimationConfigError):
                 raise
             raise EstimationConfigError(f"invalid calibration model parameters: {err}") from err
+
+
+class ScalarModel:
+    """One sample of a :class:`CalibrationModel` on Python floats (the per-scan path).
+
+    :meth:`CalibrationModel.evaluate` builds a design matrix and a dot product in numpy, whose
+    per-call cost dwarfs the arithmetic of one sample. Here the coefficients are arranged once
+    into a table ``c[i][j]`` of ``z_1^i z_2^j`` and evaluated by nested Horner
+    ``sum_i z_1^i (sum_j c_ij z_2^j)``; the range bounds ``min - margin``, ``max + margin`` are
+    precomputed with :meth:`CalibrationModel.in_range`'s operations, so :meth:`in_range` decides
+    exactly as it does. The value differs from :meth:`CalibrationModel.evaluate` only by rounding
+    (a few ulp of ``sum |c_j z^e_j|``: Horner and a BLAS dot sum in different orders).
+
+    Args:
+        model: the fitted model.
+        margin_fraction: tolerance outside the calibrated range, as in :meth:`CalibrationModel.in_range`.
+    """
+
+    def __init__(self, model: CalibrationModel, margin_fraction: float = 0.0) -> None:
+        pairs = [(e[0], e[1] if len(e) > 1 else 0) for e in _EXPONENTS[model.kind]]
+        table = [[0.0] * (1 + max(j for i2, j in pairs if i2 == i)) for i in range(1 + max(i for i, _ in pairs))]
+        for (i, j), coefficient in zip(pairs, model.coefficients):
+            table[i][j] = float(coefficient)
+        # Per power of z_1 (highest first): its highest-power coefficient of z_2, then the rest.
+        self._rows = tuple((row[-1], tuple(row[-2::-1])) for row in reversed(table))
+        offset, scale = model.input_offset, model.input_scale
+        self._offset_1, self._scale_1, self._offset_2, self._scale_2 = offset[0], scale[0], offset[-1], scale[-1]
+        self._bounds = [(low - margin_fraction * (high - low), high + margin_fraction * (high - low))
+                        for low, high in zip(model.input_min, model.input_max)]
+
+    def in_range(self, x: Sequence[float]) -> bool:
+        """True where every input (model input order) lies in the widened range; NaN is outside."""
+        for v, (low, high) in zip(x, self._bounds):
+            if not low <= v <= high:
+                return False
+        return True
+
+    def evaluate(self, x: Sequence[float]) -> float:
+        """The target at one sample ``x`` (model input order, SI units); NaN in, NaN out."""
+        z1 = (x[0] - self._offset_1) / self._scale_1
+        z2 = (x[-1] - self._offset_2) / self._scale_2  # = z1 for a one-input model
+        total = 0.0
+        for inner, rest in self._rows:
+            for c in rest:
+                inner = inner * z2 + c
+            total = total * z1 + inner
+        return total
 
 
 def _as_inputs(kind: ModelKind, inputs: ArrayLike, target: ArrayLike) -> tuple[FloatArray, FloatArray]:

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from softinduct_ros.control.derivatives import DerivativeMethod, WindowedDerivative
-from softinduct_ros.estimation.bellows import BellowsCalibration, estimate_bellows
+from softinduct_ros.estimation.bellows import BellowsCalibration, BellowsEstimator
 from softinduct_ros.estimation.continuum import SEED_EQ_5_11, SpineGeometry, angle_from_inductances
 from softinduct_ros.estimation.errors import EstimationConfigError
 from softinduct_ros.estimation.faults import FaultConfig, RedundancyMonitor, taut
@@ -183,6 +183,8 @@ class JointEstimator:
         self._monitor = RedundancyMonitor(2, config.faults) if config.redundant and config.faults else None
         self._rates = _Rates(config)
         self._revolute = ScalarRevolute(config.revolute) if config.mode is JointMode.REVOLUTE else None
+        self._bellows_estimator = BellowsEstimator(config.bellows, config.input_names) \
+            if config.mode is JointMode.BELLOWS and config.bellows is not None else None
         self._nan_n = [math.nan] * n
 
     def step(self, time_s: float, inputs: ArrayLike, pressures_pa: ArrayLike = _NAN2) -> JointOutput:
@@ -231,8 +233,8 @@ class JointEstimator:
         return self._finish(time_s, [fused], angles, healthy, forces, stretches, message=message)
 
     def _bellows(self, time_s: float, x: list[float]) -> JointOutput:
-        assert self.config.bellows is not None
-        estimate = estimate_bellows(self.config.bellows, self.config.input_names, x)
+        assert self._bellows_estimator is not None
+        estimate = self._bellows_estimator.estimate(x)
         message = f"components outside calibration or missing: {list(estimate.invalid_components)}" \
             if estimate.invalid_components else ""
         halves = (estimate.u_a, estimate.v_a, estimate.u_b, estimate.v_b)

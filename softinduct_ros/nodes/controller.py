@@ -59,6 +59,7 @@ from softinduct_ros.control.configuration import (
 from softinduct_ros.control.errors import ControlConfigError
 from softinduct_ros.control.loop import ControllerStatus, InvalidInputPolicy
 from softinduct_ros.estimation.configuration import FORCE_TERMS, force_polynomials
+from softinduct_ros.estimation.joint import InputPicker
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
@@ -163,14 +164,37 @@ class Feedback(NamedTuple):
     force_n: FloatArray | None
 
 
-def _select(names: Sequence[str], values: Sequence[float], wanted: Sequence[str], count: int) -> FloatArray:
-    """Values of ``wanted`` names (or the first ``count``), NaN where missing."""
-    if wanted:
-        index = {name: i for i, name in enumerate(names)}
-        return np.array([values[index[n]] if n in index and index[n] < len(values) else math.nan for n in wanted])
-    picked = np.full(count, math.nan)
-    picked[: min(count, len(values))] = np.asarray(values[:count], dtype=float)
-    return picked
+class _Selector:
+    """Values of fixed ``wanted`` names from one message stream, NaN where missing (or invalid).
+
+    The name lookup is :class:`~softinduct_ros.estimation.joint.InputPicker`'s, cached per
+    incoming names tuple. With no ``wanted`` names (or ``positional_if_unnamed`` and a message
+    without names) the first ``count`` values are taken instead, NaN-padded. A name whose last
+    occurrence has no value (a message with fewer values than names) is missing.
+
+    Args:
+        wanted: names to pick, in order (empty: by position).
+        count: number of values picked by position.
+        positional_if_unnamed: a message without names is read by position.
+    """
+
+    def __init__(self, wanted: Sequence[str], count: int, positional_if_unnamed: bool = False) -> None:
+        self._picker = InputPicker(wanted) if wanted else None
+        self._count = count
+        self._positional_if_unnamed = positional_if_unnamed
+
+    def __call__(self, names: Sequence[str], values: Sequence[float], valid: Sequence[bool] | None = None) -> FloatArray:
+        """The picked values (shape ``(len(wanted),)``, or ``(count,)`` by position); ``valid`` False -> NaN."""
+        if self._picker is None or (self._positional_if_unnamed and not names):
+            if valid is not None:
+                values = [v if ok else math.nan for v, ok in zip(values, valid)]
+            picked = [float(v) for v in values[: self._count]]
+            return np.array(picked + [math.nan] * (self._count - len(picked)))
+        if len(values) < len(names) or (valid is not None and len(valid) < len(names)):
+            # Pad to the names so that the last occurrence of a name decides, even without a value.
+            values = [*values, *[math.nan] * (len(names) - len(values))]
+            valid = None if valid is None else [*valid, *[False] * (len(names) - len(valid))]
+        return np.array(self._picker.pick(names, values, valid))
 
 
 class ControllerNode(SoftinductNode):
@@ -183,7 +207,10 @@ class ControllerNode(SoftinductNode):
         self._names = values["actuator_names"] or _DEFAULT_ACTUATORS[self._mode.family]
         self._count = self._mode.joint_count
         truth = values["ground_truth_names"] if values["feedback"] == "ground_truth" else []
-        self._feedback_names = truth or values["joint_names"]
+        self._pick_reference = _Selector(values["joint_names"], self._count)
+        self._pick_feedback = _Selector(truth or values["joint_names"], self._count)
+        self._pick_forces, self._pick_lengths, self._pick_pressures = (
+            _Selector(self._names, 2, positional_if_unnamed=True) for _ in range(3))
         self._build(values)
         self._reference: FloatArray | None = None
         self._feedback: Feedback | None = None
@@ -230,7 +257,7 @@ class ControllerNode(SoftinductNode):
     # --- inputs ------------------------------------------------------------------------------
 
     def _on_reference(self, msg: JointState) -> None:
-        self._reference = _select(msg.name, msg.position, self.params["joint_names"], self._count)
+        self._reference = self._pick_reference(msg.name, msg.position)
 
     def _received(self, stamp: Any, position: FloatArray, valid: bool, force_n: FloatArray | None) -> None:
         valid = valid and bool(np.all(np.isfinite(position)))
@@ -241,23 +268,21 @@ class ControllerNode(SoftinductNode):
     def _on_estimate(self, msg: JointEstimate) -> None:
         if not self.admit_stamp(msg.header.stamp, "joint estimate"):
             return
-        position = _select(msg.joint_names, msg.position, self._feedback_names, self._count)
-        forces = _select(msg.actuator_names, msg.actuator_force_n, self._names if msg.actuator_names else [], 2)
+        position = self._pick_feedback(msg.joint_names, msg.position)
+        forces = self._pick_forces(msg.actuator_names, msg.actuator_force_n)
         self._received(msg.header.stamp, position, all(msg.valid), forces if np.all(np.isfinite(forces)) else None)
 
     def _on_joint_state(self, msg: JointState) -> None:
         if not self.admit_stamp(msg.header.stamp, "ground truth"):
             return
-        position = _select(msg.name, msg.position, self._feedback_names, self._count)
+        position = self._pick_feedback(msg.name, msg.position)
         self._received(msg.header.stamp, position, True, None)
 
     def _on_lengths(self, msg: ActuatorLengthArray) -> None:
-        lengths = _select(msg.names, msg.length_m, self._names if msg.names else [], 2)
-        valid = _select(msg.names, [float(v) for v in msg.valid], self._names if msg.names else [], 2)
-        self._lengths = np.where(valid == 1.0, lengths, math.nan)
+        self._lengths = self._pick_lengths(msg.names, msg.length_m, msg.valid)
 
     def _on_pressures(self, msg: PressureArray) -> None:
-        self._pressures = _select(msg.names, msg.pressure_pa, self._names if msg.names else [], 2)
+        self._pressures = self._pick_pressures(msg.names, msg.pressure_pa)
 
     # --- loop --------------------------------------------------------------------------------
 

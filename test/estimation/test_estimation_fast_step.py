@@ -166,8 +166,8 @@ def _times(rng: np.random.Generator, n: int) -> np.ndarray:
     return np.cumsum(rng.choice([0.0, 1e-3, 1e-3, 1e-3, 1.3e-3, 0.02], size=n))
 
 
-def _assert_same(ours, ref: dict[str, object], regression: bool, scale: float) -> None:
-    np.testing.assert_array_equal(ours.position, ref["position"])
+def _assert_same(ours, ref: dict[str, object], regression: bool, scale: float, position_atol: float = 0.0) -> None:
+    np.testing.assert_allclose(ours.position, ref["position"], rtol=0, atol=position_atol)  # NaN where ref is NaN
     np.testing.assert_array_equal(ours.actuator_position, ref["angles"])
     np.testing.assert_array_equal(ours.actuator_healthy, ref["healthy"])
     np.testing.assert_array_equal(ours.actuator_force_n, ref["force"])
@@ -175,12 +175,14 @@ def _assert_same(ours, ref: dict[str, object], regression: bool, scale: float) -
     np.testing.assert_array_equal(ours.valid, np.isfinite(ref["position"]))
     assert ours.status_message == ref["message"]
     if regression:
-        np.testing.assert_allclose(ours.velocity, ref["velocity"], rtol=0, atol=RATE_TOLERANCE * scale)
+        # A position difference d moves the regression slope by up to ~1e3 d/s at 1 ms stamps (1e4: repeats).
+        np.testing.assert_allclose(ours.velocity, ref["velocity"], rtol=0,
+                                   atol=RATE_TOLERANCE * scale + 1e4 * position_atol)
     else:
         np.testing.assert_array_equal(ours.velocity, ref["velocity"])
 
 
-def _run(config: JointEstimatorConfig, x: np.ndarray, p: np.ndarray, seed: int) -> int:
+def _run(config: JointEstimatorConfig, x: np.ndarray, p: np.ndarray, seed: int, position_atol: float = 0.0) -> int:
     """Feed both pipelines; returns the number of scans with a flagged actuator (coverage check)."""
     ours, ref = JointEstimator(config), ReferenceEstimator(config)
     times = _times(np.random.default_rng(seed), len(x))
@@ -188,7 +190,7 @@ def _run(config: JointEstimatorConfig, x: np.ndarray, p: np.ndarray, seed: int) 
     flagged = 0
     for t, xi, pi in zip(times, x, p):
         out = ours.step(float(t), xi.tolist(), pi)
-        _assert_same(out, ref.step(float(t), xi, pi), config.rate_method is RateMethod.REGRESSION, scale)
+        _assert_same(out, ref.step(float(t), xi, pi), config.rate_method is RateMethod.REGRESSION, scale, position_atol)
         flagged += "flagged" in out.status_message
     return flagged
 
@@ -230,7 +232,7 @@ def test_bellows_matches_the_numpy_pipeline() -> None:
                                   rate_method=RateMethod.REGRESSION, rate_window=10)
     x = 1e-5 * (1 + 0.8 * rng.uniform(-0.25, 0.25, (600, 4)))
     x[rng.random(x.shape) < 0.02] = np.nan
-    _run(config, x, np.full((600, 2), np.nan), 8)
+    _run(config, x, np.full((600, 2), np.nan), 8, position_atol=1e-14)  # BellowsEstimator: equal to rounding
 
 
 def test_butterworth_from_rest_equals_sosfilt_of_the_batch() -> None:
