@@ -3,8 +3,8 @@
 # calibration, joint_estimator, controller, pneumatics) runs in ONE process under the events
 # executor (softinduct_ros.nodes.composed; docs/performance.md has the measurements).
 # plant_sim and reference stay in their own processes because their inline overrides (seed,
-# load, steps) would apply to every node of a composed process; the recorder stays apart because
-# rclpy's EventsExecutor cannot deliver the MessageInfo its callbacks use.
+# load, steps) would apply to every node of a composed process; the recorder stays apart (under
+# its own EventsExecutor) so that a full disk or a slow write never delays the control chain.
 #
 #   softinduct launch launch/revolute_sim_composed.launch.yaml [params:=FILE] [steps:=N] ...
 #   ros2 launch softinduct_ros revolute_sim_composed.launch.yaml   (on a full ROS 2 install)

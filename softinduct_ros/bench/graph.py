@@ -147,9 +147,8 @@ def bench_parameters(config: GraphConfig, bag_dir: Path) -> dict[str, Any]:
 def _command(group: Sequence[str], config: GraphConfig, params_file: Path) -> list[str]:
     files = [CONFIG_DIR / f"{node}.yaml" for node in group] + [CONFIG_DIR / "revolute_sim.yaml", params_file]
     ros_args = ["--ros-args", *[arg for path in files for arg in ("--params-file", str(path))]]
-    # The recorder always runs its own console script: its callbacks take MessageInfo, which
-    # rclpy 9.1's EventsExecutor cannot deliver (SystemError; docs/performance.md). Composed,
-    # the nodes left apart run their console scripts as in the composed launch file.
+    # The recorder always runs its own console script (EventsExecutor since it takes no MessageInfo);
+    # composed, the nodes left apart run their console scripts as in the composed launch file.
     alone = config.deployment is Deployment.COMPOSED and len(group) == 1
     if config.deployment is Deployment.PER_PROCESS or alone or list(group) == ["recorder"]:
         return [sys.executable, "-m", f"softinduct_ros.nodes.{group[0]}", *ros_args]

@@ -65,19 +65,14 @@ def executor_factory(kind: ExecutorKind) -> Callable[[], Executor]:
     return SingleThreadedExecutor
 
 
-def node_factories(names: Sequence[str], executor: ExecutorKind = ExecutorKind.SINGLE) -> list[NodeFactory]:
+def node_factories(names: Sequence[str]) -> list[NodeFactory]:
     """The node classes of ``names`` (keys of :data:`NODE_CLASSES`), in the given order.
 
     Raises:
-        ValueError: an unknown or repeated node name (the message lists the known ones), or the
-            recorder under the events executor.
+        ValueError: an unknown or repeated node name (the message lists the known ones).
     """
     if len(set(names)) != len(names):
         raise ValueError(f"--nodes {','.join(names)}: a node may appear only once (node names must be unique)")
-    if "recorder" in names and executor is ExecutorKind.EVENTS:
-        raise ValueError("--nodes: the recorder cannot run under the events executor (its callbacks take "
-                         "MessageInfo, which rclpy's EventsExecutor does not deliver); run it in its own process "
-                         "or choose --executor single")
     factories: list[NodeFactory] = []
     for name in names:
         if name not in NODE_CLASSES:
@@ -107,7 +102,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = list(sys.argv[1:] if argv is None else argv)
     names, kind = parse_arguments(args)
     try:
-        factories = node_factories(names, kind)
+        factories = node_factories(names)
     except ValueError as err:
         print(f"ERROR: {err}", file=sys.stderr)
         sys.exit(2)

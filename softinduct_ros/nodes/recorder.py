@@ -5,11 +5,17 @@ those matching ``regex``; minus those matching ``exclude_regex``. Topics that ap
 picked up by a discovery timer (every ``discovery_period_s``). Subscriptions are ``raw=True``
 (no deserialisation) with QoS matched to the publishers: reliable only where every publisher
 offers reliable, transient-local likewise; the publishers' offered QoS goes into the bag as
-rosbag2 YAML. The log time is the rmw receive time, kept non-decreasing per topic.
+rosbag2 YAML. The log time is the system time when the callback runs (``time.time_ns()``, what
+``ros2 bag record`` used before it read the rmw receive time), kept non-decreasing per topic.
 
-Concurrency: all callbacks (subscriptions, timers, services) run in the runtime's
-single-threaded executor, so the (not thread-safe) :class:`~softinduct_ros.bags.BagWriter` needs
-no lock. A disk or folder error stops writing (ERROR on ``/diagnostics`` and in the log) but
+Executor: in its own process the recorder spins under ``rclpy.experimental.EventsExecutor``:
+with the default single-threaded executor it cost 0.61 core at 4,000 msg/s, under the events
+executor 0.19-0.23 core (docs/performance.md). That executor cannot deliver ``MessageInfo``
+(rclpy 9.1: SystemError), which is why the callbacks take the serialized message alone and the
+log time is not the rmw receive time.
+
+Concurrency: all callbacks (subscriptions, timers, services) run in one executor thread, so the
+(not thread-safe) :class:`~softinduct_ros.bags.BagWriter` needs no lock. A disk or folder error stops writing (ERROR on ``/diagnostics`` and in the log) but
 not the node; what was flushed stays recoverable with ``softinduct bag recover``.
 """
 
@@ -26,6 +32,7 @@ from typing import Any
 
 import yaml
 from rclpy.duration import Duration
+from rclpy.experimental import EventsExecutor
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -304,19 +311,18 @@ class RecorderNode(SoftinductNode):
             self._fail(err)
         qos = matched_qos(offered, self.params["queue_depth"])
         self._recorded[name] = self.create_subscription(
-            msg_class, name, lambda data, info, topic=name: self._on_message(topic, data, info),
+            msg_class, name, lambda data, topic=name: self._on_message(topic, data),
             qos, raw=True)
         self.counts.setdefault(name, 0)
         self.get_logger().info(f"recording {name} ({msgtype}, {qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
 
     # ------------------------------------------------------------------ messages
-    def _on_message(self, topic: str, data: bytes, info: Mapping[str, int]) -> None:
+    def _on_message(self, topic: str, data: bytes) -> None:
         if self.state is not RecorderState.RECORDING or self.writer is None:
             self.dropped += 1
             return
-        received = int(info.get("received_timestamp", 0)) or time.time_ns()
-        log_time_ns = max(received, self._last_ns.get(topic, 0))
+        log_time_ns = max(time.time_ns(), self._last_ns.get(topic, 0))
         self._last_ns[topic] = log_time_ns
         try:
             self.writer.write(topic, data, log_time_ns)
@@ -374,7 +380,7 @@ class RecorderNode(SoftinductNode):
             f"closed {self.bag_dir}: {sum(self.counts.values())} messages ({self.state.value})")
 
 
-main = main_for(RecorderNode)
+main = main_for(RecorderNode, EventsExecutor)
 
 if __name__ == "__main__":
     main()

@@ -160,10 +160,11 @@ def run_nodes(
     return stop.exit_code
 
 
-def main_for(factory: NodeFactory) -> Callable[[], None]:
-    """Return a console-script ``main`` that runs one node in its own process."""
+def main_for(factory: NodeFactory,
+             executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> Callable[[], None]:
+    """Return a console-script ``main`` that runs one node in its own process under ``executor_factory``."""
 
     def main() -> None:
-        sys.exit(run_nodes([factory]))
+        sys.exit(run_nodes([factory], executor_factory=executor_factory))
 
     return main

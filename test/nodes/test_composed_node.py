@@ -1,4 +1,9 @@
-"""The composed executable: argument parsing, node choice, and a real process stopped by SIGTERM."""
+"""The composed executable: argument parsing, node choice, and a real process stopped by SIGTERM.
+
+The real process composes the recorder too, under the events executor: its callbacks take no
+``MessageInfo`` (which that executor cannot deliver), so it records the other composed nodes'
+topics and closes its bag on either signal.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +14,7 @@ import pytest
 import yaml
 from ros_testing import PYTHON, ProcessGroup, probe_messages, ros_environment, wait_for
 
+from softinduct_ros.bags.reader import BagReader
 from softinduct_ros.nodes.calibration import CalibrationNode
 from softinduct_ros.nodes.composed import ExecutorKind, node_factories, parse_arguments
 from softinduct_ros.nodes.ldc1614_reader import Ldc1614ReaderNode
@@ -38,11 +44,6 @@ def test_a_repeated_node_is_refused() -> None:
         node_factories(["calibration", "calibration"])
 
 
-def test_the_recorder_is_refused_under_the_events_executor() -> None:
-    with pytest.raises(ValueError, match="recorder cannot run under the events executor"):
-        node_factories(["recorder"], ExecutorKind.EVENTS)
-
-
 @pytest.mark.ros
 @pytest.mark.parametrize("stop_signal", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_composed_nodes_talk_to_each_other_and_other_processes_and_stop_cleanly(
@@ -50,11 +51,13 @@ def test_composed_nodes_talk_to_each_other_and_other_processes_and_stop_cleanly(
     params = tmp_path / "params.yaml"
     params.write_text(yaml.safe_dump({
         "ldc1614_reader": {"ros__parameters": {"sample_rate_hz": 200.0, "sim_inductance_h": [4.0e-6, 5.0e-6]}},
-        "calibration": {"ros__parameters": {"diagnostics_period_s": 0.5}}}))
+        "calibration": {"ros__parameters": {"diagnostics_period_s": 0.5}},
+        "recorder": {"ros__parameters": {"output_dir": str(tmp_path), "bag_name": "bag",
+                                         "topics": ["/inductance", "/actuator_lengths"]}}}))
     group = ProcessGroup(tmp_path, ros_environment())
     try:
         composed = group.start([PYTHON, "-m", "softinduct_ros.nodes.composed", "--nodes",
-                                "ldc1614_reader,calibration", "--executor", "events", "--ros-args",
+                                "ldc1614_reader,calibration,recorder", "--executor", "events", "--ros-args",
                                 "--params-file", str(params)], "composed")
         assert wait_for(lambda: "calibrating" in group.log(composed), 30.0), group.log(composed)
         # /actuator_lengths exists only if the reader's scans reached calibration inside the process.
@@ -65,3 +68,8 @@ def test_composed_nodes_talk_to_each_other_and_other_processes_and_stop_cleanly(
         assert "ERROR" not in group.log(composed), group.log(composed)
     finally:
         group.close()
+    with BagReader(tmp_path / "bag") as bag:
+        counts = {name: topic.message_count for name, topic in bag.topics.items()}
+        log_times = [m.log_time_ns for m in bag.messages() if m.topic == "/inductance"]
+    assert counts.get("/inductance", 0) > 100 and counts.get("/actuator_lengths", 0) > 100, counts
+    assert log_times == sorted(log_times)
