@@ -34,6 +34,7 @@ __all__ = [
     "JOINT_ESTIMATE_TYPE",
     "JOINT_STATE_TYPE",
     "PRESSURES_TYPE",
+    "Layout",
     "Pressures",
     "Scan",
     "decode_pressures",
@@ -41,6 +42,12 @@ __all__ = [
     "encode_joint_estimate",
     "encode_joint_state",
     "encode_lengths",
+    "joint_estimate_writer",
+    "joint_state_writer",
+    "lengths_writer",
+    "pressures_layout",
+    "scan_layout",
+    "string_suffix",
 ]
 
 INDUCTANCE_TYPE = "softinduct_msgs/msg/InductanceArray"
@@ -81,6 +88,7 @@ class _Cursor:
             raise ValueError(f"encapsulation {data[:4].hex()} is not little-endian CDR (00010000)")
         self.data = memoryview(data)[4:]
         self.pos = 0
+        self.spans: list[tuple[int, int]] = []  # (offset in the message, bytes) of every array read
 
     def u32(self) -> int:
         self.pos += -self.pos % 4
@@ -104,6 +112,7 @@ class _Cursor:
         if count:
             self.pos += -self.pos % itemsize
         values = np.frombuffer(self.data, dtype, count, self.pos)
+        self.spans.append((4 + self.pos, count * itemsize))
         self.pos += count * itemsize
         return values
 
@@ -138,6 +147,63 @@ def decode_scan(data: bytes, topic: str = "/inductance") -> Scan:
     return Scan(sec, nanosec, header, names, inductance, flags)
 
 
+class Layout(NamedTuple):
+    """Where a message's fields lie (byte offsets from the start of the CDR bytes).
+
+    Attributes:
+        header_end: end of ``std_msgs/Header`` (the stamp is bytes 4-12, ``frame_id`` follows).
+        frame_id: (offset, bytes) of the frame id's characters.
+        spans: (offset, bytes) of each array field read, in field order.
+        names: the message's name sequence (channel or pressure names).
+        size: bytes of the message.
+    """
+
+    header_end: int
+    frame_id: tuple[int, int]
+    spans: list[tuple[int, int]]
+    names: list[str]
+    size: int
+
+
+def _layout(cursor: _Cursor, header_end: int, names: list[str], size: int) -> Layout:
+    frame_start = 4 + 8 + 4  # encapsulation, stamp, frame_id length
+    return Layout(4 + header_end, (frame_start, header_end - 12 - 1), cursor.spans, names, size)
+
+
+def scan_layout(data: bytes, topic: str = "/inductance") -> Layout:
+    """The :class:`Layout` of one ``InductanceArray``: spans data_codes, frequency_hz, inductance_h,
+    error_flags, sequence.
+
+    Raises:
+        BagReadError: the bytes are not a valid message of that type.
+    """
+    try:
+        cursor = _Cursor(data)
+        cursor.header()
+        header_end = cursor.pos
+        names = cursor.strings()
+        for dtype, size in (("<u4", 4), ("<f8", 8), ("<f8", 8), ("u1", 1)):
+            cursor.array(dtype, size)
+        cursor.u32()
+        cursor.spans.append((cursor.pos, 4))  # sequence
+    except (ValueError, struct.error, UnicodeDecodeError) as err:
+        raise _decode_error(topic, INDUCTANCE_TYPE, err) from err
+    return _layout(cursor, header_end, names, len(data))
+
+
+def pressures_layout(data: bytes, topic: str = "/pressures") -> Layout:
+    """The :class:`Layout` of one ``PressureArray`` (span: pressure_pa)."""
+    try:
+        cursor = _Cursor(data)
+        cursor.header()
+        header_end = cursor.pos
+        names = cursor.strings()
+        cursor.array("<f8", 8)
+    except (ValueError, struct.error, UnicodeDecodeError) as err:
+        raise _decode_error(topic, PRESSURES_TYPE, err) from err
+    return _layout(cursor, header_end, names, len(data))
+
+
 def decode_pressures(data: bytes, topic: str = "/pressures") -> Pressures:
     """Decode a ``softinduct_msgs/msg/PressureArray``.
 
@@ -158,6 +224,11 @@ class _Writer:
     def __init__(self, header_bytes: bytes) -> None:
         self.buf = bytearray(_LITTLE_ENDIAN_CDR)
         self.buf += header_bytes
+        self.spans: list[tuple[int, int]] = []  # (offset, bytes) of every value array written
+
+    def _values(self, raw: bytes) -> None:
+        self.spans.append((len(self.buf), len(raw)))
+        self.buf += raw
 
     def _align(self, size: int) -> None:
         pad = -(len(self.buf) - 4) % size
@@ -184,17 +255,17 @@ class _Writer:
         self.u32(array.size)
         if array.size:
             self._align(8)
-            self.buf += array.tobytes()
+        self._values(array.tobytes())
 
     def bools(self, values: ArrayLike) -> None:
         array = values if isinstance(values, np.ndarray) and values.dtype == np.bool_ and values.ndim == 1 \
             else np.asarray(values, dtype=bool).reshape(-1)
         self.u32(array.size)
-        self.buf += array.tobytes()
+        self._values(array.tobytes())
 
     def fixed_doubles(self, *values: float) -> None:
         self._align(8)
-        self.buf += struct.pack(f"<{len(values)}d", *values)
+        self._values(struct.pack(f"<{len(values)}d", *values))
 
     def finish(self) -> bytes:
         return bytes(self.buf)
@@ -211,14 +282,19 @@ def _strings_block(items: tuple[str, ...], start: int) -> bytes:
     return bytes(writer.buf[4 + start:])
 
 
-def encode_lengths(header_bytes: bytes, names: Sequence[str], length_m: ArrayLike, valid: ArrayLike) -> bytes:
-    """``ActuatorLengthArray`` as the calibration node publishes it (``velocity_m_per_s`` NaN)."""
+def lengths_writer(header_bytes: bytes, names: Sequence[str], length_m: ArrayLike, valid: ArrayLike) -> _Writer:
+    """:func:`encode_lengths` before ``finish``: value spans ``length_m``, ``velocity_m_per_s``, ``valid``."""
     out = _Writer(header_bytes)
     out.strings(names)
     out.doubles(length_m)
     out.doubles(_nans(len(names)))
     out.bools(valid)
-    return out.finish()
+    return out
+
+
+def encode_lengths(header_bytes: bytes, names: Sequence[str], length_m: ArrayLike, valid: ArrayLike) -> bytes:
+    """``ActuatorLengthArray`` as the calibration node publishes it (``velocity_m_per_s`` NaN)."""
+    return lengths_writer(header_bytes, names, length_m, valid).finish()
 
 
 @functools.lru_cache(maxsize=8)
@@ -226,19 +302,27 @@ def _nans(size: int) -> NDArray[np.float64]:
     return np.full(size, np.nan)
 
 
-def encode_joint_state(header_bytes: bytes, names: Sequence[str], position: ArrayLike, velocity: ArrayLike) -> bytes:
-    """``sensor_msgs/JointState`` as the joint_estimator node publishes it (no effort)."""
+def joint_state_writer(header_bytes: bytes, names: Sequence[str], position: ArrayLike, velocity: ArrayLike
+                       ) -> _Writer:
+    """:func:`encode_joint_state` before ``finish``: value spans ``position``, ``velocity``, ``effort``."""
     out = _Writer(header_bytes)
     out.strings(names)
     out.doubles(position)
     out.doubles(velocity)
     out.doubles(())
-    return out.finish()
+    return out
 
 
-def encode_joint_estimate(header_bytes: bytes, mode: str, joint_names: Sequence[str],
-                          actuator_names: Sequence[str], estimate: JointOutput) -> bytes:
-    """``JointEstimate`` as the joint_estimator node publishes it."""
+def encode_joint_state(header_bytes: bytes, names: Sequence[str], position: ArrayLike, velocity: ArrayLike) -> bytes:
+    """``sensor_msgs/JointState`` as the joint_estimator node publishes it (no effort)."""
+    return joint_state_writer(header_bytes, names, position, velocity).finish()
+
+
+def joint_estimate_writer(header_bytes: bytes, mode: str, joint_names: Sequence[str],
+                          actuator_names: Sequence[str], estimate: JointOutput) -> _Writer:
+    """:func:`encode_joint_estimate` without ``status_message`` and ``finish``: value spans in field order
+    (position, velocity, valid, actuator_position, actuator_force_n, connection_stretch_m,
+    actuator_healthy, halves + lateral_offset_m)."""
     out = _Writer(header_bytes)
     out.string(mode)
     out.strings(joint_names)
@@ -251,5 +335,20 @@ def encode_joint_estimate(header_bytes: bytes, mode: str, joint_names: Sequence[
     out.doubles(estimate.connection_stretch_m)
     out.bools(estimate.actuator_healthy)
     out.fixed_doubles(*estimate.halves, *estimate.lateral_offset_m)
+    return out
+
+
+def encode_joint_estimate(header_bytes: bytes, mode: str, joint_names: Sequence[str],
+                          actuator_names: Sequence[str], estimate: JointOutput) -> bytes:
+    """``JointEstimate`` as the joint_estimator node publishes it."""
+    out = joint_estimate_writer(header_bytes, mode, joint_names, actuator_names, estimate)
     out.string(estimate.status_message)
     return out.finish()
+
+
+def string_suffix(text: str, offset: int) -> bytes:
+    """A CDR string field's bytes when written ``offset`` bytes into a message (alignment padding first)."""
+    out = _Writer(b"")
+    out.buf += bytes(offset - 4)
+    out.string(text)
+    return bytes(out.buf[offset:])

@@ -244,6 +244,11 @@ class BagReader(Closing):
 
     # ------------------------------------------------------------------ summary values
     @property
+    def summaries(self) -> list[Summary]:
+        """The mcap summary (schemas, channels, statistics, chunk indexes) of each file, in file order."""
+        return [entry.summary for entry in self._open]
+
+    @property
     def message_count(self) -> int:
         """Messages in all files."""
         return sum(f.message_count for f in self.files)

@@ -47,7 +47,7 @@ from softinduct_ros.bags.typestore import (
     type_hash,
 )
 
-__all__ = ["MIN_SPLIT_SIZE_BYTES", "BagWriter", "bag_file_name"]
+__all__ = ["MIN_SPLIT_SIZE_BYTES", "BagWriter", "bag_file_name", "prepare_bag_dir"]
 
 #: Smallest accepted ``max_bag_size_bytes`` (rosbag2's MCAP plugin minimum).
 MIN_SPLIT_SIZE_BYTES = 1024
@@ -81,7 +81,7 @@ def _check_options(
         raise BagConfigError(msg)
 
 
-def _prepare_dir(bag_dir: Path) -> None:
+def prepare_bag_dir(bag_dir: Path) -> None:
     """Create ``bag_dir`` (and parents); refuse a non-empty existing folder."""
     try:
         bag_dir.mkdir(parents=True, exist_ok=True)
@@ -159,7 +159,7 @@ class BagWriter(Closing):
         self._done: list[FileRecord] = []
         self._failure: BagWriteError | None = None
         self._closed = False
-        _prepare_dir(self.path)
+        prepare_bag_dir(self.path)
         self._file = self._open_file()
         self._next_flush = time.monotonic() + flush_interval_s
 
