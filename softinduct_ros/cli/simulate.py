@@ -57,6 +57,9 @@ _GAINS_NOTE = {
 _CLOSED_LOOP_OPTIONS = ("controller", "feedback", "load_torque", "mass", "steps", "step_duration", "params")
 
 
+#: Experiment extras that the summary passes through (set-point peak, preload, error budget).
+_SUMMARY_EXTRAS = ("max_setpoint", "steady_preload", "steady_estimation", "steady_control")
+
 def default_params_file(kind: BedKind) -> Path:
     """``config/experiments/<bed>.yaml`` of the source tree."""
     return Path(__file__).resolve().parents[2] / "config" / "experiments" / f"{kind.value}.yaml"
@@ -164,7 +167,7 @@ def _closed_loop(args: argparse.Namespace, kind: BedKind) -> int:
     summary = {"bed": kind.value, "controller": config.mode.value, "feedback": config.feedback.value,
                "seed": config.seed, "params": str(params), "load_torque_n_m": config.load_torque_n_m,
                "end_mass_kg": config.end_mass_kg, **report_summary(result.report, extras),
-               **{k: v for k, v in extras.items() if k.startswith(("max_setpoint", "steady_preload"))},
+               **{k: v for k, v in extras.items() if k.startswith(_SUMMARY_EXTRAS)},
                "wall_time_s": result.wall_time_s, "bag": str(result.bag_dir or "")}
     if not args.json:
         summary.pop("per_step")

@@ -65,7 +65,10 @@ from softinduct_ros.sim.protocols import BedKind
 from softinduct_ros.sim.recording import RecordingConfig
 from softinduct_ros.sim.runner import RunOptions, build_bed, recording_config_for, run
 
-__all__ = ["ClosedLoop", "ExperimentConfig", "ExperimentResult", "reference_for", "run_experiment", "sensing_config"]
+__all__ = [
+    "ClosedLoop", "ExperimentConfig", "ExperimentResult", "error_budget", "reference_for", "run_experiment",
+    "sensing_config",
+]
 
 FloatArray = NDArray[np.float64]
 #: Period of the reference / ground-truth samples (and of the plant topics of a bag), s.
@@ -173,6 +176,7 @@ class _Series:
         self.time_ns: list[int] = []
         self.reference: list[FloatArray] = []
         self.truth: list[FloatArray] = []
+        self.estimate: list[FloatArray] = []
         self.true_preload_n: list[float] = []
         self.valve_pa: list[FloatArray] = []
         self.setpoint_pa: list[FloatArray] = []
@@ -314,6 +318,8 @@ class ClosedLoop:
         series.time_ns.append(_stamped(t))
         series.reference.append(reference)
         series.truth.append(np.array([observation.truth(n) for n in METRIC_TRUTH[self.config.kind]]))
+        estimate = self._estimate
+        series.estimate.append(np.full(len(reference), math.nan) if estimate is None else estimate.position.copy())
         series.valve_pa.append(self._valve.copy())
         if self.config.kind is BedKind.REVOLUTE:
             series.true_preload_n.append(min(observation.truth("cable_tension_1"), observation.truth("cable_tension_2")))
@@ -330,7 +336,8 @@ class ExperimentResult(NamedTuple):
         report: per-step transient / steady RMS of reference - truth (rad).
         extras: ``max_valve_pressure_pa`` and, with forces (revolute), ``preload_mean_n`` /
             ``preload_max_n`` over all estimates (as ``softinduct report`` computes them), plus
-            ``max_setpoint_pa`` and the per-step preload statistics of :func:`preload_statistics`.
+            ``max_setpoint_pa``, the steady-state error budget of :func:`error_budget` and the
+            per-step preload statistics of :func:`preload_statistics`.
         wall_time_s: wall-clock time of the run.
         bag_dir: the recorded bag, if any.
     """
@@ -362,9 +369,43 @@ def preload_statistics(report: TrackingReport, series: _Series, preload_n: float
             "steady_preload_abs_error_n": float(np.nanmean(np.abs(means - preload_n)))}
 
 
+def error_budget(report: TrackingReport, time_s: FloatArray, reference: FloatArray, truth: FloatArray,
+                 estimate: FloatArray) -> dict[str, float]:
+    """Split the steady-state error (reference - truth) into estimation and control (rad).
+
+    Over the steady half of each of ``report``'s steps, with the metric's windows and RMS
+    (:func:`~softinduct_ros.experiments.metrics.tracking_report`), averaged over steps:
+
+    - ``steady_estimation_rms_rad``: estimate - truth (the sensor estimate's error, e.g. Eq 5.11's);
+    - ``steady_control_rms_rad``: reference - estimate (what the loop leaves of its own error).
+
+    Per sample the two errors add up to reference - truth, so ``report.steady_mean_rad`` is at
+    most their sum (Minkowski). With ground-truth feedback the estimate still runs but is not
+    fed back: the split is then of the estimate, not of the feedback.
+
+    Args:
+        report: the trial's metrics (its step windows are used).
+        time_s: sample stamps, (N,), s.
+        reference, truth, estimate: samples at ``time_s``, (N, J), rad (NaN estimates: none yet).
+    """
+    windows = [(step.start_s, step.end_s) for step in report.steps]
+    estimation = tracking_report(time_s, estimate, time_s, truth, windows)
+    control = tracking_report(time_s, reference, time_s, estimate, windows)
+    return {"steady_estimation_rms_rad": _finite_steady_mean(estimation),
+            "steady_control_rms_rad": _finite_steady_mean(control)}
+
+
+def _finite_steady_mean(report: TrackingReport) -> float:
+    """Mean of the finite per-step steady RMS values; NaN (no warning) if there is none (rad)."""
+    values = [step.steady_rms_rad for step in report.steps if math.isfinite(step.steady_rms_rad)]
+    return float(np.mean(values)) if values else math.nan
+
+
 def _extras(config: ExperimentConfig, report: TrackingReport, series: _Series) -> dict[str, float]:
     extras = {"max_valve_pressure_pa": float(np.nanmax([np.max(v) for v in series.valve_pa])),
-              "max_setpoint_pa": float(np.max(series.setpoint_pa)) if series.setpoint_pa else math.nan}
+              "max_setpoint_pa": float(np.max(series.setpoint_pa)) if series.setpoint_pa else math.nan,
+              **error_budget(report, series.times_s(), np.array(series.reference), np.array(series.truth),
+                             np.array(series.estimate))}
     if series.estimate_preload_n:
         minima = np.array(series.estimate_preload_n)
         extras |= {"preload_mean_n": float(minima.mean()), "preload_max_n": float(minima.max())}

@@ -24,11 +24,13 @@ from softinduct_ros.experiments.calibrate_bed import BedCalibration, read_parame
 from softinduct_ros.experiments.closed_loop import (
     ExperimentConfig,
     ExperimentResult,
+    error_budget,
     reference_for,
     run_experiment,
     sensing_config,
 )
 from softinduct_ros.experiments.errors import ExperimentConfigError
+from softinduct_ros.experiments.metrics import tracking_report
 from softinduct_ros.sim.protocols import BedKind
 
 REVOLUTE_SIM = default_params_file(BedKind.REVOLUTE).parents[1] / "revolute_sim.yaml"
@@ -74,6 +76,28 @@ def test_continuum_feedback_beats_feedforward() -> None:
     feedback = _steady_deg(_trial(ControllerMode.CONTINUUM_RATE, step_duration_s=8.0))
     assert feedback < 1.25 + 2 * 0.63
     assert _steady_deg(_trial(ControllerMode.CONTINUUM_FEEDFORWARD, step_duration_s=8.0)) > 2.0 * feedback
+
+
+def test_continuum_steady_error_is_the_loops_not_the_eq_5_11_estimates() -> None:
+    """Error budget: Eq 5.11 is verified to 0.023 deg (continuum.yaml); the residual is the rate loop's."""
+    result = _trial(ControllerMode.CONTINUUM_RATE, step_duration_s=8.0)
+    estimation = math.degrees(result.extras["steady_estimation_rms_rad"])
+    control = math.degrees(result.extras["steady_control_rms_rad"])
+    assert estimation < 0.1
+    assert control > 5.0 * estimation
+    assert _steady_deg(result) <= estimation + control + 1e-9  # reference - truth = control + estimation errors
+
+
+def test_error_budget_splits_reference_minus_truth_into_estimation_and_control() -> None:
+    time_s = np.arange(0.0, 8.0, 0.004)
+    reference = np.where(time_s < 4.0, 0.2, -0.1)[:, None]
+    truth = reference - 0.03 + 0.01 * np.sin(40.0 * time_s)[:, None]  # +-0.01 rad ripple about a 0.03 rad lag
+    estimate = reference - 0.02
+    report = tracking_report(time_s, reference, time_s, truth)
+    budget = error_budget(report, time_s, reference, truth, estimate)
+    assert budget["steady_control_rms_rad"] == pytest.approx(0.02)
+    assert budget["steady_estimation_rms_rad"] == pytest.approx(math.sqrt(0.01**2 + 0.01**2 / 2), rel=0.02)
+    assert report.steady_mean_rad <= sum(budget.values())
 
 
 def test_bellows_loop_tracks_the_orientation_steps() -> None:
