@@ -8,6 +8,9 @@ calibrated range; the reasons are counted and reported on ``/diagnostics`` (WARN
 ``header.stamp`` is older than ``max_stamp_age_s`` or more than ``max_future_stamp_s`` ahead of
 the node clock is dropped (no lengths published: a downstream filter must not integrate a wrong
 time step), counted per reason on the ``stamps`` status (WARN) and logged (throttled WARN).
+Scans lost on the way from the reader (best-effort sensor QoS) show as gaps in its
+``sequence``: each report counts them (``scans_missed``; a backwards jump is a restarted reader,
+not a loss).
 Replaying a bag: the scans carry their recorded stamps, so run the player with ``clock_rate_hz``
 and this node with ``use_sim_time:=true`` (or set ``max_stamp_age_s:=0``). Parameters
 come from the YAML that ``softinduct calibrate --preset muscle-length`` writes.
@@ -74,6 +77,8 @@ class CalibrationNode(SoftinductNode):
         self.create_subscription(InductanceArray, "inductance", self._on_scan, qos_profile_sensor_data)
         self._counts: Counter[tuple[str, LengthStatus]] = Counter()
         self._scans = 0
+        self._missed = 0
+        self._next_sequence: int | None = None
         self._last_channels: list[str] = []
         self.create_timer(self.params["diagnostics_period_s"], self._report)
         self.get_logger().info(f"calibrating {list(self._calibration.channel_names)} -> "
@@ -100,12 +105,21 @@ class CalibrationNode(SoftinductNode):
         out.valid = estimate.valid.tolist()
         self._pub.publish(out)
         self._scans += 1
+        self._count_gap(msg.sequence)
         self._last_channels = list(msg.channel_names)
         for name, status in zip(self._calibration.actuator_names, estimate.status):
             if status:
                 for flag in _FLAGS:
                     if flag in status:
                         self._counts[(name, flag)] += 1
+
+    def _count_gap(self, sequence: int) -> None:
+        """Add the scans skipped before ``sequence`` (uint32, wrapping) to ``scans_missed``."""
+        if self._next_sequence is not None:
+            gap = (sequence - self._next_sequence) & 0xFFFFFFFF
+            if gap < 0x80000000:  # else the sequence went back: the reader restarted
+                self._missed += gap
+        self._next_sequence = (sequence + 1) & 0xFFFFFFFF
 
     def _report(self) -> None:
         statuses = []
@@ -121,10 +135,13 @@ class CalibrationNode(SoftinductNode):
                 message = "ok"
             if counts["missing_channel"]:
                 message += f" (scan channels: {self._last_channels})"
-            statuses.append(self.status(name, level, message, scans=self._scans, **counts))
+            if self._missed:
+                message += f"; {self._missed} scans missed (sequence gaps)"
+            statuses.append(self.status(name, level, message, scans=self._scans, scans_missed=self._missed,
+                                        **counts))
         self.publish_diagnostics([*statuses, self.stamp_status()])
         self._counts.clear()
-        self._scans = 0
+        self._scans = self._missed = 0
 
 
 main = main_for(CalibrationNode)

@@ -160,3 +160,34 @@ def test_a_period_without_scans_is_warned_not_reported_ok(ros_context: Context) 
     statuses = [s for name in ("muscle_1", "muscle_2") for s in _statuses(diagnostics, name)]
     assert not lengths
     assert statuses and all(s.level == bytes([1]) and "no inductance scans" in s.message for s in statuses)
+
+
+def _value(status: DiagnosticStatus, key: str) -> str:
+    return next(kv.value for kv in status.values if kv.key == key)
+
+
+def test_sequence_gaps_are_counted_as_missed_scans(ros_context: Context) -> None:
+    scan = _scan([4.0e-6, 5.0e-6], [0, 0])
+    sequences = iter([0, 1, 2, *range(10, 10_000)])  # 3..9 never published: 7 scans lost upstream
+
+    def stamp_and_number(msg: InductanceArray) -> None:
+        _stamp_at(0.0)(msg)
+        msg.sequence = next(sequences)
+
+    def reported(_lengths: list, diagnostics: list) -> bool:
+        return sum(int(_value(s, "scans_missed")) for s in _statuses(diagnostics, "muscle_1")) >= 7
+
+    _, diagnostics = _exchange(ros_context, scan, stamper=stamp_and_number, until=reported)
+    statuses = _statuses(diagnostics, "muscle_1")
+    assert sum(int(_value(s, "scans_missed")) for s in statuses) >= 7
+    assert any("scans missed (sequence gaps)" in s.message for s in statuses)
+
+
+def test_a_restarted_or_wrapping_sequence_is_no_loss(ros_context: Context) -> None:
+    node = CalibrationNode(context=ros_context)
+    try:
+        for sequence in (0xFFFFFFFE, 0xFFFFFFFF, 0, 1, 5, 0, 1):  # wraps, loses 2..4, restarts at 0
+            node._count_gap(sequence)
+        assert node._missed == 3
+    finally:
+        node.destroy_node()

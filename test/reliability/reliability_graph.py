@@ -10,13 +10,21 @@ from pathlib import Path
 
 from ros_testing import PYTHON, REPO, ProcessGroup, executable, wait_for
 
-__all__ = ["GRAPH", "OVERRIDES", "Graph", "Monitor", "now_s", "safe_after", "start_node"]
+__all__ = ["CHAIN", "FITTED_CALIBRATION", "GRAPH", "OVERRIDES", "Graph", "Monitor", "now_s", "safe_after",
+           "start_node"]
 
 CONFIG = REPO / "config"
 MONITOR = str(Path(__file__).with_name("reliability_monitor.py"))
 #: Nodes of the closed loop, started in this order (plant first: the reader is fed by it).
 GRAPH = ("plant_sim", "ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics",
          "reference")
+#: The sensing-to-valve chain that the composed deployment runs in one process (as
+#: launch/revolute_sim_composed.launch.yaml does); its process is called ``sensing_control``.
+CHAIN = ("ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics")
+COMPOSED = "sensing_control"
+#: The calibration `softinduct experiment revolute` fitted on a simulated sweep (lengths, Eq 5.5
+#: polynomials, compliance), for graphs that should track the simulated joint, not the seed's.
+FITTED_CALIBRATION = CONFIG / "experiments" / "revolute.yaml"
 #: Per-node overrides of the fault tests: a stale estimate silences the controller (so the
 #: pneumatics watchdog is what acts), venting takes one cycle, diagnostics come often.
 OVERRIDES: dict[str, tuple[str, ...]] = {
@@ -29,14 +37,31 @@ OVERRIDES: dict[str, tuple[str, ...]] = {
 }
 
 
+def _params_files(names: Sequence[str], extra: Sequence[Path]) -> list[str]:
+    """``--params-file`` arguments: config/<name>.yaml per node, config/revolute_sim.yaml, ``extra``."""
+    files = [*(CONFIG / f"{name}.yaml" for name in names), CONFIG / "revolute_sim.yaml", *extra]
+    return [arg for path in files for arg in ("--params-file", str(path))]
+
+
 def start_node(processes: ProcessGroup, name: str, *params: str, log_name: str = "",
-               overrides: Mapping[str, tuple[str, ...]] = OVERRIDES) -> subprocess.Popen[bytes]:
-    """Start ``name`` with config/<name>.yaml, config/revolute_sim.yaml and ``-p`` overrides."""
-    args = [executable(name), "--ros-args", "--params-file", str(CONFIG / f"{name}.yaml"),
-            "--params-file", str(CONFIG / "revolute_sim.yaml")]
+               overrides: Mapping[str, tuple[str, ...]] = OVERRIDES,
+               params_files: Sequence[Path] = ()) -> subprocess.Popen[bytes]:
+    """Start ``name`` with config/<name>.yaml, config/revolute_sim.yaml, ``params_files`` and ``-p`` overrides."""
+    args = [executable(name), "--ros-args", *_params_files([name], params_files)]
     for param in (*overrides.get(name, ()), *params):
         args += ["-p", param]
     return processes.start(args, log_name or name)
+
+
+def start_composed(processes: ProcessGroup, log_name: str, params_files: Sequence[Path] = ()) -> subprocess.Popen[bytes]:
+    """Start the :data:`CHAIN` in one ``composed`` process under the events executor.
+
+    Inline ``-p`` overrides would apply to every node of the process, so there are none: the
+    chain runs on its parameter files alone.
+    """
+    args = [executable("composed"), "--nodes", ",".join(CHAIN), "--executor", "events", "--ros-args",
+            *_params_files(CHAIN, params_files)]
+    return processes.start(args, log_name)
 
 
 class Monitor:
@@ -68,21 +93,37 @@ class Monitor:
 
 
 class Graph:
-    """The closed-loop graph: one process per node, restartable by name."""
+    """The closed-loop graph: one process per node (or the chain composed), restartable by name.
+
+    With ``composed`` the :data:`CHAIN` runs as one process called ``sensing_control`` and
+    ``overrides`` apply only to the nodes outside it.
+    """
 
     def __init__(self, processes: ProcessGroup, nodes: Sequence[str] = GRAPH,
-                 overrides: Mapping[str, tuple[str, ...]] = OVERRIDES) -> None:
+                 overrides: Mapping[str, tuple[str, ...]] = OVERRIDES, *, composed: bool = False,
+                 params_files: Sequence[Path] = ()) -> None:
         self.processes = processes
         self.overrides = overrides
+        self.params_files = tuple(params_files)
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self.starts = 0
+        chain_started = False
         for name in nodes:
-            self.start(name)
+            if composed and name in CHAIN:
+                if not chain_started:
+                    self.start(COMPOSED)
+                chain_started = True
+            else:
+                self.start(name)
 
     def start(self, name: str) -> subprocess.Popen[bytes]:
         self.starts += 1
-        self.procs[name] = start_node(self.processes, name, log_name=f"{name}-{self.starts}",
-                                      overrides=self.overrides)
+        log_name = f"{name}-{self.starts}"
+        if name == COMPOSED:
+            self.procs[name] = start_composed(self.processes, log_name, self.params_files)
+        else:
+            self.procs[name] = start_node(self.processes, name, log_name=log_name, overrides=self.overrides,
+                                          params_files=self.params_files)
         return self.procs[name]
 
     def running(self) -> list[str]:

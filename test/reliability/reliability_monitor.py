@@ -4,8 +4,12 @@ Usage: reliability_monitor.py [--inductance]
 
 Lines: ``{"topic": "/pressure_setpoint"|"/valve_command", "t": monotonic_s, "p": [Pa, ...]}`` and
 ``{"topic": "/diagnostics", "t": ..., "name": status name, "level": int, "message": str}``.
-With ``--inductance`` also ``{"topic": "/inductance", "t": ..., "seq": sequence}`` (sensor QoS).
-``t`` is ``time.monotonic()``, the same clock as the test process (CLOCK_MONOTONIC is system-wide).
+With ``--inductance`` also, once per second, ``{"topic": "/inductance", "t": ..., "first": seq,
+"last": seq, "received": n}`` over the scans received since the previous line (sensor QoS): one
+JSON line per 1 kHz scan made the monitor itself the slowest subscriber of a soak (it lost a
+third of the scans that the chain received). The monitor spins under EventsExecutor for the same
+reason. ``t`` is ``time.monotonic()``, the same clock as the test process (CLOCK_MONOTONIC is
+system-wide).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.experimental import EventsExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from softinduct_msgs.msg import InductanceArray, PressureArray
@@ -40,6 +45,27 @@ def on_diagnostics(msg: DiagnosticArray) -> None:
               "message": status.message, "values": {kv.key: kv.value for kv in status.values}})
 
 
+class ScanCounter:
+    """Sequence numbers of the scans received, summarised into one line per period."""
+
+    def __init__(self) -> None:
+        self.first: int | None = None
+        self.last = 0
+        self.received = 0
+
+    def on_scan(self, msg: InductanceArray) -> None:
+        if self.first is None:
+            self.first = msg.sequence
+        self.last = msg.sequence
+        self.received += 1
+
+    def flush(self) -> None:
+        if self.first is not None:
+            emit({"topic": "/inductance", "t": time.monotonic(), "first": self.first, "last": self.last,
+                  "received": self.received})
+        self.first, self.received = None, 0
+
+
 def main() -> None:
     rclpy.init()
     node = rclpy.create_node("reliability_monitor")
@@ -47,11 +73,15 @@ def main() -> None:
         node.create_subscription(PressureArray, topic, pressure_callback(topic), RELIABLE)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, RELIABLE)
     if "--inductance" in sys.argv[1:]:
-        node.create_subscription(InductanceArray, "/inductance", lambda msg: emit(
-            {"topic": "/inductance", "t": time.monotonic(), "seq": msg.sequence}), qos_profile_sensor_data)
+        scans = ScanCounter()
+        node.create_subscription(InductanceArray, "/inductance", scans.on_scan, qos_profile_sensor_data)
+        node.create_timer(1.0, scans.flush)
     emit({"topic": "ready", "t": time.monotonic()})
     try:
-        rclpy.spin(node)
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.5)
     except KeyboardInterrupt:
         pass
     rclpy.try_shutdown()
