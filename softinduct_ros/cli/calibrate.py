@@ -13,14 +13,29 @@ Presets (seed equations):
 - ``muscle-force``: Eq 5.5 per muscle from ``/pressures`` and ``/sim/actuator_lengths`` against the
   cable tensions ``/sim/ground_truth:position[cable_tension_i]``; writes the revolute ``force_*``.
 - ``continuum-angle``: Eq 5.11 from two inductances against ``position[alpha]``.
-- ``bellows-orientation``: Table 6.3 4th-order polynomials per half (``--sensors 2`` or 1) against
-  ``position[u_a]`` ... (or ``u/2, v/2`` of a whole-joint truth, as in §6.4.1); also reports the
-  tip orientation RMSE of Table 6.3.
+- ``bellows-orientation``: Table 6.3 4th-order polynomials per half (``--sensors 2`` or 1); also
+  reports the tip orientation RMSE of Table 6.3 against the IMU. The per-half targets come from
+  the instruments in ``/sim/ground_truth`` (:mod:`softinduct_ros.estimation.halves`), chosen with
+  ``--halves``:
+
+  - ``pose`` (default): the IMU orientation (``u_imu, v_imu``, or ``u, v``) and the motion-capture
+    plate position (``x_mocap, y_mocap, z_mocap``, base frame) solved as two constant-curvature
+    halves (Eq 6.2). The default, by measurement on the simulated bed (full calibration and
+    verification protocols, three §6.4.2 trials; issue 6 report): two-sensor lateral error
+    -0.02/0.03/0.01 mm instead of 2.09/2.15/2.12 mm, Table 6.3 verification RMSE 0.071 deg instead of
+    0.193 deg (one-sensor 0.175 instead of 0.219 deg). Needs motion capture during the calibration
+    sweep (the seed had it only in §6.4.2).
+  - ``imu-split``: the seed's ``u_a = u_b = u_imu / 2``, ``v_a = v_b = v_imu / 2`` (§6.4.1): IMU only,
+    but biased wherever the halves bend unevenly (an end mass on the arm), which the lateral
+    estimate inherits.
+
+  The true half angles a simulator may also publish (``u_a`` ...) are never used as targets.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import re
@@ -33,7 +48,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from softinduct_ros.bags.errors import BagConfigError
-from softinduct_ros.bags.reader import read_topic_arrays
+from softinduct_ros.bags.reader import TopicArrays, read_topic_arrays
 from softinduct_ros.cli.bag_plot import field_unit
 from softinduct_ros.estimation.alignment import align_to, holdout_split
 from softinduct_ros.estimation.bellows import (
@@ -51,9 +66,10 @@ from softinduct_ros.estimation.fits import (
     score_model,
     write_ros_parameters,
 )
+from softinduct_ros.estimation.halves import HalfTargets, calibration_halves, imu_split_halves
 from softinduct_ros.estimation.lengths import LengthCalibration
 
-__all__ = ["FieldSpec", "parse_spec", "register", "run"]
+__all__ = ["FieldSpec", "HalfTarget", "parse_spec", "register", "run"]
 
 PRESETS = ("muscle-length", "muscle-force", "continuum-angle", "bellows-orientation")
 _SPEC = re.compile(r"^(?P<topic>/[^:]+):(?P<field>[A-Za-z_][\w.]*)(?:\[(?P<selector>[^\]]+)\])?$")
@@ -123,8 +139,73 @@ def read_series(bag: Path, spec: FieldSpec) -> Series:
         field, ok = _VALIDITY[spec.field]
         flags = np.asarray(arrays.values[field])
         values = np.where(ok(flags if column < 0 else flags[:, column]), values, np.nan)
+    return Series(_stamps_s(arrays), values * spec.scale + spec.offset)
+
+
+def _stamps_s(arrays: TopicArrays) -> np.ndarray:
+    """Message times (s): ``header.stamp`` when set, else the receive time."""
     stamps = arrays.stamp_ns if arrays.stamp_ns is not None and np.any(arrays.stamp_ns) else arrays.log_time_ns
-    return Series(np.asarray(stamps, dtype=float) * 1e-9, values * spec.scale + spec.offset)
+    return np.asarray(stamps, dtype=float) * 1e-9
+
+
+class HalfTarget(NamedTuple):
+    """A bellows half component (``u_a`` ...) derived from the tip pose instruments (``--halves``)."""
+
+    component: str
+    halves: HalfTargets
+
+    @property
+    def label(self) -> str:
+        """The component's name."""
+        return self.component
+
+
+_TRUTH_TOPIC = "/sim/ground_truth"
+_ORIENTATION_FIELDS = (("u_imu", "v_imu"), ("u", "v"))
+_POSITION_FIELDS = ("x_mocap", "y_mocap", "z_mocap")
+
+
+@functools.lru_cache(maxsize=4)
+def _truth_columns(bag: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Stamps (s) and every named column of the ground-truth topic, read once per bag and run."""
+    arrays = read_topic_arrays(bag, _TRUTH_TOPIC, ["position", "name"])
+    if not len(arrays.values["name"]):
+        raise CalibrationFitError(f"{bag}: topic {_TRUTH_TOPIC} has no messages")
+    position = np.asarray(arrays.values["position"], dtype=float)
+    return _stamps_s(arrays), {str(n): position[:, i] for i, n in enumerate(arrays.values["name"][0])}
+
+
+def _tip_orientation(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stamps (s) and the IMU's tip rotation vector ``u, v`` (rad; ``u_imu, v_imu``, else ``u, v``)."""
+    time_s, columns = _truth_columns(bag)
+    for u, v in _ORIENTATION_FIELDS:
+        if u in columns and v in columns:
+            return time_s, columns[u], columns[v]
+    raise EstimationConfigError(f"{bag}: {_TRUTH_TOPIC} has no tip orientation (u_imu, v_imu or u, v) for the "
+                                f"bellows targets (names: {list(columns)})")
+
+
+@functools.lru_cache(maxsize=4)
+def _half_series(bag: Path, halves: HalfTargets) -> dict[str, Series]:
+    """All four half components at the ground-truth stamps (:func:`~softinduct_ros.estimation.halves.calibration_halves`)."""
+    time_s, u, v = _tip_orientation(bag)
+    columns = _truth_columns(bag)[1]
+    position = None
+    if halves is HalfTargets.POSE:
+        if not set(_POSITION_FIELDS) <= set(columns):
+            raise EstimationConfigError(
+                f"{bag}: --halves pose needs the plate position {', '.join(_POSITION_FIELDS)} in {_TRUTH_TOPIC} "
+                f"(names: {list(columns)}); record motion capture during the sweep or use --halves imu-split")
+        position = np.column_stack([columns[f] for f in _POSITION_FIELDS])
+    targets = calibration_halves(halves, u, v, position)
+    return {name: Series(time_s, values) for name, values in targets.items()}
+
+
+def read_target(bag: Path, target: FieldSpec | HalfTarget) -> Series:
+    """A job's ground truth: a recorded field, or a half component derived from the tip pose."""
+    if isinstance(target, HalfTarget):
+        return _half_series(bag, target.halves)[target.component]
+    return read_series(bag, target)
 
 
 class Job(NamedTuple):
@@ -132,7 +213,7 @@ class Job(NamedTuple):
 
     kind: ModelKind
     inputs: tuple[FieldSpec, ...]
-    target: FieldSpec
+    target: FieldSpec | HalfTarget
     target_name: str
     input_units: tuple[str, ...]
     target_unit: str
@@ -156,7 +237,7 @@ def assemble(bag: Path, job: Job) -> Dataset:
         series = read_series(bag, spec)
         same = series.time_s.shape == first.time_s.shape and np.array_equal(series.time_s, first.time_s)
         columns.append(series.values if same else align_to(series.time_s, series.values, first.time_s).values)
-    truth = read_series(bag, job.target)
+    truth = read_target(bag, job.target)
     aligned = align_to(truth.time_s, truth.values, first.time_s)
     x, y = np.column_stack(columns), aligned.values
     keep = np.all(np.isfinite(x), axis=1) & np.isfinite(y)
@@ -225,20 +306,10 @@ def _continuum_jobs(args: argparse.Namespace) -> list[Job]:
                 FieldSpec("/sim/ground_truth", "position", "alpha"), "alpha", ("H", "H"), "rad")]
 
 
-def _bellows_truth(bag: Path, target: str) -> FieldSpec:
-    names = _bag_names(bag, FieldSpec("/sim/ground_truth", "position"))
-    if target in names:
-        return FieldSpec("/sim/ground_truth", "position", target)
-    whole = target[0]
-    if whole not in names:
-        raise EstimationConfigError(f"/sim/ground_truth has neither {target} nor {whole} (names: {names})")
-    return FieldSpec("/sim/ground_truth", "position", whole, 0.5)  # u_a = u_b = u / 2 (§6.4.1)
-
-
 def _bellows_jobs(args: argparse.Namespace) -> list[Job]:
     kind = ModelKind.POLY4_2D if args.sensors == 2 else ModelKind.POLY4
     return [Job(kind, tuple(FieldSpec("/inductance", "inductance_h", c) for c in sensor_inputs(t, args.sensors)),
-                _bellows_truth(args.bag, t), t, ("H",) * args.sensors, "rad") for t in BELLOWS_TARGETS]
+                HalfTarget(t, HalfTargets(args.halves)), t, ("H",) * args.sensors, "rad") for t in BELLOWS_TARGETS]
 
 
 def _explicit_jobs(args: argparse.Namespace) -> list[Job]:
@@ -279,14 +350,19 @@ def node_parameters(args: argparse.Namespace, results: Sequence[JobResult]) -> t
     return args.node, {f"model.{k}": v for k, v in models[0].to_parameters().items()}
 
 
-def _bellows_orientation_rmse(results: Sequence[JobResult], cable_length_m: float) -> float:
-    """Table 6.3's metric on the verification data: RMS angle between estimated and true tip axes."""
+def _bellows_orientation_rmse(results: Sequence[JobResult], verify_bag: Path, cable_length_m: float) -> float:
+    """Table 6.3's metric on the verification data: RMS angle between estimated and IMU tip axes.
+
+    The IMU split of the verification bag composes to exactly the IMU's tip axis, whatever the targets.
+    """
     by_target = {r.model.target_name: r for r in results}
     n = min(r.verify.target.size for r in results)
     estimated = np.column_stack([by_target[t].model.evaluate(by_target[t].verify.inputs[:n]) for t in BELLOWS_TARGETS])
-    truth = np.column_stack([by_target[t].verify.target[:n] for t in BELLOWS_TARGETS])
+    time_s = by_target[BELLOWS_TARGETS[0]].verify.time_s[:n]
+    stamps_s, u, v = _tip_orientation(verify_bag)
+    truth = imu_split_halves(align_to(stamps_s, u, time_s).values, align_to(stamps_s, v, time_s).values)
     errors = orientation_error_rad(estimated, truth, cable_length_m)
-    return float(np.sqrt(np.mean(errors**2)))
+    return float(np.sqrt(np.nanmean(errors**2)))
 
 
 def summary(args: argparse.Namespace, results: Sequence[JobResult]) -> dict[str, Any]:
@@ -305,7 +381,8 @@ def summary(args: argparse.Namespace, results: Sequence[JobResult]) -> dict[str,
                     "n_verify": r.verification.n_samples, "units": r.model.target_unit} for r in results],
     }
     if args.preset == "bellows-orientation":
-        report["orientation_rmse_rad"] = _bellows_orientation_rmse(results, 0.197)
+        report["halves"] = args.halves
+        report["orientation_rmse_rad"] = _bellows_orientation_rmse(results, args.verify or args.bag, 0.197)
     return report
 
 
@@ -335,12 +412,15 @@ def _print_text(report: dict[str, Any]) -> None:
     print(f"alignment: max gap {report['alignment_max_gap_s'] * 1e3:.2f} ms, "
           f"interpolation residual RMS {report['alignment_rms']:.3g}")
     if "orientation_rmse_rad" in report:
-        print(f"tip orientation RMSE (verification) {math.degrees(report['orientation_rmse_rad']):.3f} deg")
+        print(f"tip orientation RMSE (verification, {report['halves']} half targets) "
+              f"{math.degrees(report['orientation_rmse_rad']):.3f} deg")
     print(f"wrote {report['output']}")
 
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``softinduct calibrate``."""
+    _truth_columns.cache_clear()  # ground truth and derived targets are shared by the jobs of one run only
+    _half_series.cache_clear()
     try:
         jobs = _JOBS[args.preset](args)
     except BagConfigError as err:
@@ -372,6 +452,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--verify", type=Path, help="verify on this bag instead of a hold-out part")
     parser.add_argument("--holdout", type=float, default=0.25, help="fraction held out for verification")
     parser.add_argument("--sensors", type=int, choices=(1, 2), default=2, help="bellows: sensors per component")
+    parser.add_argument("--halves", choices=[h.value for h in HalfTargets], default=HalfTargets.POSE.value,
+                        help="bellows: per-half targets from IMU + motion capture (pose) or the seed's IMU split")
     parser.add_argument("--channels", nargs="+", help="inductance channels (default: from the bag)")
     parser.add_argument("--actuators", nargs="+", help="actuator names (default: from the bag)")
     parser.add_argument("--extended-length-m", type=float, default=0.29, help="muscle-force: l_e of Eq 5.4 [m]")

@@ -13,6 +13,10 @@ is the translation of ``g(u, v, h)`` (Eq 6.2) for the measured tip rotation vect
 (Eq 6.1): it tends to zero as the plate levels, whatever the real displacement (the seed's IMU
 missed the 14 mm by 14.1 mm; the split-joint estimate by 1.27 mm, Table 6.4).
 
+How well the split-joint estimate does depends on the per-half calibration targets
+(:mod:`softinduct_ros.estimation.halves`): the seed's IMU split ``u_a = u_b = u_imu / 2`` biases
+each half's map wherever the halves bent unevenly during the calibration.
+
 Pure vectorised functions; angles in rad, lengths in m.
 """
 
@@ -21,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from softinduct_ros.estimation.halves import plate_pose
 from softinduct_ros.models.bellows import SEED_JOINT, section_transform
 
 __all__ = ["constant_curvature_offset_m", "split_joint_offset_m"]
@@ -40,9 +45,8 @@ def split_joint_offset_m(u_a: ArrayLike, v_a: ArrayLike, u_b: ArrayLike, v_b: Ar
     Returns:
         ``(..., 2)``: x (towards bellows 1) and y (towards bellows 2) of the distal plate (m).
     """
-    half = cable_length_m / 2.0
-    pose = section_transform(u_b, v_b, half) @ section_transform(u_a, v_a, half)
-    return pose[..., :2, 3]
+    halves = np.stack(np.broadcast_arrays(*(np.asarray(q, dtype=float) for q in (u_a, v_a, u_b, v_b))), axis=-1)
+    return plate_pose(halves, cable_length_m)[..., :2, 3]
 
 
 def constant_curvature_offset_m(u: ArrayLike, v: ArrayLike,

@@ -15,7 +15,9 @@ from softinduct_ros.bags.writer import BagWriter
 from softinduct_ros.cli.main import main
 from softinduct_ros.estimation.bellows import BellowsCalibration
 from softinduct_ros.estimation.fits import read_ros_parameters
+from softinduct_ros.estimation.halves import plate_pose
 from softinduct_ros.estimation.lengths import LengthCalibration
+from softinduct_ros.sim.bellows_joint import imu_rotation_vector
 
 TYPES = {"/inductance": "softinduct_msgs/msg/InductanceArray",
          "/sim/actuator_lengths": "softinduct_msgs/msg/ActuatorLengthArray",
@@ -109,32 +111,95 @@ def test_explicit_model_spec(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert read_ros_parameters(out, "calibration")["model.coefficients"][0] == pytest.approx(SLOPE_M_PER_H[1], rel=0.01)
 
 
-def _bellows_bag(path: Path, seed: int) -> Path:
+_BELLOWS_CHANNELS = ["L_1a", "L_2a", "L_3b", "L_4b"]
+_MOCAP = ["x_mocap", "y_mocap", "z_mocap"]
+
+
+def _bellows_halves(t: np.ndarray, seed: int) -> np.ndarray:
+    """``(N, 4)`` true ``u_a, v_a, u_b, v_b``: the proximal half's share of the bend wanders 35-65 %."""
+    u, v = 0.35 * np.sin(0.9 * t + seed), 0.35 * np.sin(1.3 * t + 2 * seed)
+    share_u, share_v = 0.5 + 0.15 * np.sin(0.4 * t + seed), 0.5 + 0.15 * np.cos(0.7 * t + seed)
+    return np.column_stack([u * (1 - share_u), v * (1 - share_v), u * share_u, v * share_v])
+
+
+def _bellows_inductance(q: np.ndarray) -> np.ndarray:
+    u_a, v_a, u_b, v_b = q.T
+    return 4e-6 * np.column_stack([1 + 0.8 * v_a + 0.6 * u_a**2, 1 - 0.8 * u_a + 0.6 * v_a**2,
+                                   1 - 0.8 * v_b + 0.6 * u_b**2, 1 + 0.8 * u_b + 0.6 * v_b**2])
+
+
+def _bellows_bag(path: Path, seed: int, mocap: bool = True) -> Path:
+    """Coils at 100 Hz read their own half (1e-10 H noise); IMU ``u, v`` (+ plate position) at 50 Hz."""
     rng = np.random.default_rng(seed)
-    names = ["L_1a", "L_2a", "L_3b", "L_4b"]
-    messages = []
-    for k, t in enumerate(np.arange(1.0, 9.0, 1 / 100)):
-        u, v = 0.35 * math.sin(0.9 * t + seed), 0.35 * math.sin(1.3 * t + 2 * seed)
-        half_u, half_v = u / 2, v / 2
-        inductance = 4e-6 * np.array([1 + 0.8 * half_v + 0.6 * half_u**2, 1 - 0.8 * half_u + 0.6 * half_v**2,
-                                      1 - 0.8 * half_v + 0.6 * half_u**2, 1 + 0.8 * half_u + 0.6 * half_v**2])
-        messages.append(("/inductance", t, _inductance_msg(t, names, inductance + rng.normal(0, 1e-10, 4), [0] * 4)))
-        if k % 2 == 0:
-            messages.append(("/sim/ground_truth", t + 1e-3, _truth_msg(t + 1e-3, ["u", "v"], np.array([u, v]))))
+    times = np.arange(1.0, 9.0, 1 / 100)
+    q = _bellows_halves(times, seed)
+    inductance = _bellows_inductance(q) + rng.normal(0, 1e-10, (times.size, 4))
+    messages = [("/inductance", t, _inductance_msg(t, _BELLOWS_CHANNELS, x, [0] * 4)) for t, x in zip(times, inductance)]
+    truth_t = times[::2] + 1e-3
+    poses = plate_pose(_bellows_halves(truth_t, seed))
+    imu = np.array([imu_rotation_vector(p[:3, :3]) for p in poses])
+    names = ["u_imu", "v_imu", *_MOCAP] if mocap else ["u", "v"]
+    truth = np.column_stack([imu, poses[:, :3, 3]]) if mocap else imu
+    messages += [("/sim/ground_truth", t, _truth_msg(t, names, row)) for t, row in zip(truth_t, truth)]
     return write_bag(path, messages)
+
+
+def _calibrate_bellows(tmp_path: Path, capsys: pytest.CaptureFixture[str], *options: str,
+                       mocap: bool = True) -> tuple[dict[str, Any], BellowsCalibration]:
+    out = tmp_path / "b.yaml"
+    assert main(["calibrate", str(_bellows_bag(tmp_path / "bag", 0, mocap)), "--preset", "bellows-orientation",
+                 "--verify", str(_bellows_bag(tmp_path / "v", 1, mocap)), "-o", str(out), "--json", *options]) == 0
+    flat = read_ros_parameters(out, "joint_estimator")
+    assert flat["mode"] == "bellows"
+    return json.loads(capsys.readouterr().out), BellowsCalibration.from_parameters(flat)
 
 
 @pytest.mark.parametrize("sensors", [1, 2])
 def test_bellows_orientation_preset(tmp_path: Path, capsys: pytest.CaptureFixture[str], sensors: int) -> None:
-    bag = _bellows_bag(tmp_path / "bag", 0)
-    out = tmp_path / "b.yaml"
-    assert main(["calibrate", str(bag), "--preset", "bellows-orientation", "--sensors", str(sensors),
-                 "--verify", str(_bellows_bag(tmp_path / "v", 1)), "-o", str(out), "--json"]) == 0
-    report = json.loads(capsys.readouterr().out)
-    flat = read_ros_parameters(out, "joint_estimator")
-    assert flat["mode"] == "bellows"
-    assert len(BellowsCalibration.from_parameters(flat).models["v_a"].input_names) == sensors
+    report, calibration = _calibrate_bellows(tmp_path, capsys, "--sensors", str(sensors))
+    assert report["halves"] == "pose"
+    assert len(calibration.models["v_a"].input_names) == sensors
     assert report["orientation_rmse_rad"] < (math.radians(0.1) if sensors == 2 else math.radians(5.0))
+
+
+def _half_error_rad(calibration: BellowsCalibration, seed: int) -> float:
+    """RMS error of the fitted per-half models against the true halves of a fresh sweep."""
+    q = _bellows_halves(np.arange(1.0, 9.0, 1 / 100), seed)
+    inductance = _bellows_inductance(q)
+    channel = {name: inductance[:, i] for i, name in enumerate(_BELLOWS_CHANNELS)}
+    estimated = np.column_stack([calibration.models[t].evaluate(np.column_stack([channel[n] for n in
+                                 calibration.models[t].input_names])) for t in ("u_a", "v_a", "u_b", "v_b")])
+    return float(np.sqrt(np.mean((estimated - q) ** 2)))
+
+
+def test_pose_targets_learn_each_halfs_own_bend(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    report, calibration = _calibrate_bellows(tmp_path, capsys, "--halves", "pose")
+    assert report["halves"] == "pose"
+    assert _half_error_rad(calibration, 2) < math.radians(0.1)
+    assert report["orientation_rmse_rad"] < math.radians(0.1)
+
+
+def test_the_imu_split_mislearns_unevenly_bent_halves(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    report, calibration = _calibrate_bellows(tmp_path, capsys, "--halves", "imu-split")
+    # u_a = u_b = u/2 is off by up to 15 % of the bend where the halves share it unevenly, and each
+    # half's coils see their own half only: the halves and their composition are both wrong
+    assert _half_error_rad(calibration, 2) > math.radians(1.0)
+    assert report["orientation_rmse_rad"] > math.radians(1.0)
+
+
+def test_the_imu_split_needs_no_motion_capture(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    report, calibration = _calibrate_bellows(tmp_path, capsys, "--halves", "imu-split", mocap=False)
+    assert report["halves"] == "imu-split" and report["orientation_rmse_rad"] < math.radians(5.0)
+    assert calibration.models["u_b"].n_samples > 300
+
+
+def test_pose_targets_without_motion_capture_are_one_error_line(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = _bellows_bag(tmp_path / "bag", 0, mocap=False)
+    assert main(["calibrate", str(bag), "--preset", "bellows-orientation", "-o", str(tmp_path / "x.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("ERROR: ") and err.count("\n") == 1
+    assert "x_mocap" in err and "--halves imu-split" in err
 
 
 def test_missing_bag_is_one_error_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

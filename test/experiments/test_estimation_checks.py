@@ -10,6 +10,7 @@ import math
 
 import pytest
 
+from softinduct_ros.estimation.halves import HalfTargets
 from softinduct_ros.experiments.calibrate_bed import BedCalibration, SweepData, collect_schedule, collect_sweep
 from softinduct_ros.experiments.errors import ExperimentConfigError
 from softinduct_ros.experiments.estimation_checks import (
@@ -118,18 +119,31 @@ def bellows_sweeps() -> tuple[SweepData, SweepData]:
     return _short_bellows(ProtocolKind.CALIBRATION, 0), _short_bellows(ProtocolKind.VERIFICATION, 1)
 
 
+@pytest.mark.parametrize("halves", list(HalfTargets))
 @pytest.mark.parametrize(("sensors", "seed_rmse_deg"), [(2, 1.11), (1, 1.76)])
 def test_the_bellows_verification_orientation_error_is_within_table_6_3(
-        bellows_sweeps: tuple[SweepData, SweepData], sensors: int, seed_rmse_deg: float) -> None:
-    check = bellows_orientation_check(*bellows_sweeps, sensors=sensors)
+        bellows_sweeps: tuple[SweepData, SweepData], sensors: int, seed_rmse_deg: float, halves: HalfTargets) -> None:
+    check = bellows_orientation_check(*bellows_sweeps, sensors=sensors, halves=halves)
     assert check.rmse_rad <= math.radians(seed_rmse_deg) and check.invalid_fraction < 0.1
 
 
+def test_the_bellows_calibration_never_reads_the_true_half_angles(bellows_sweeps: tuple[SweepData, SweepData]) -> None:
+    data = bellows_sweeps[0]
+    hidden = data.truth.copy()
+    hidden[:, [data.truth_names.index(n) for n in ("u_a", "v_a", "u_b", "v_b")]] = math.nan
+    blind = fit_bellows(data._replace(truth=hidden), 2)
+    assert blind.models["u_b"].coefficients == fit_bellows(data, 2).models["u_b"].coefficients
+
+
 @pytest.fixture(scope="module")
-def lateral(bellows_sweeps: tuple[SweepData, SweepData]) -> LateralCheck:
+def lateral_sweep() -> SweepData:
     # one §6.4.2 trial up to its levelled, displaced condition (50 s)
-    data = collect_sweep(BedKind.BELLOWS, ProtocolKind.LATERAL, duration_s=LATERAL_TRIAL_S - 20.0)
-    return lateral_check(fit_bellows(bellows_sweeps[0], 2), data)
+    return collect_sweep(BedKind.BELLOWS, ProtocolKind.LATERAL, duration_s=LATERAL_TRIAL_S - 20.0)
+
+
+@pytest.fixture(scope="module")
+def lateral(bellows_sweeps: tuple[SweepData, SweepData], lateral_sweep: SweepData) -> LateralCheck:
+    return lateral_check(fit_bellows(bellows_sweeps[0], 2), lateral_sweep)  # pose-derived targets (the default)
 
 
 def test_the_lateral_protocol_displaces_the_level_plate_by_the_seeds_14_mm(lateral: LateralCheck) -> None:
@@ -141,9 +155,17 @@ def test_an_orientation_only_estimate_misses_the_lateral_offset(lateral: Lateral
     assert all(abs(e) > 10e-3 for e in lateral.orientation_only_error_m)
 
 
-def test_the_split_joint_estimate_sees_the_lateral_offset(lateral: LateralCheck) -> None:
-    # the seed's 1.3 mm is NOT asserted: the full protocols give 2.1 mm here (issue 6 report)
-    assert all(abs(s) < 0.25 * abs(o) for s, o in zip(lateral.split_joint_error_m, lateral.orientation_only_error_m))
+def test_the_split_joint_estimate_sees_the_lateral_offset_within_the_seeds_error(lateral: LateralCheck) -> None:
+    assert all(abs(e) <= 1.3e-3 for e in lateral.split_joint_error_m)  # §6.4.2: -1.27 mm
+
+
+def test_the_seeds_imu_split_targets_still_see_most_of_the_lateral_offset(
+        bellows_sweeps: tuple[SweepData, SweepData], lateral_sweep: SweepData) -> None:
+    # these short sweeps bend the halves less and more evenly (rms 9-10 deg, b/a 0.99-1.04) than the
+    # full protocols (rms 20-22 deg, b/a 0.90), where the IMU split's bias leaves 2.1 mm (issue 6
+    # report): only a quarter of the offset is asserted here
+    check = lateral_check(fit_bellows(bellows_sweeps[0], 2, HalfTargets.IMU_SPLIT), lateral_sweep)
+    assert all(abs(s) < 0.25 * abs(o) for s, o in zip(check.split_joint_error_m, check.orientation_only_error_m))
 
 
 def test_a_non_positive_time_scale_is_refused() -> None:
