@@ -96,22 +96,23 @@ class EmulatedBus:
                 raise ValueError(f"two emulated devices at address {device.address:#x}")
             self._devices[device.address] = device
 
-    def _device(self, address: int, action: str) -> EmulatedDevice:
+    def _device(self, address: int, kind: str, register: int) -> EmulatedDevice:
+        """The device answering this transfer (counted); the message is formatted only on failure."""
         self.transfer_count += 1
         device = self._devices.get(address)
         if device is None:
-            raise BusError(f"{self.name}: no ACK from address {address:#x} ({action})", errno.EREMOTEIO)
+            raise BusError(f"{self.name}: no ACK from address {address:#x} ({kind} {register:#04x})", errno.EREMOTEIO)
         return device
 
     def read_register(self, address: int, register: int) -> int:
         """Read one register of the device at ``address``."""
         check_register_value(register, 0)
-        return self._device(address, f"read {register:#04x}").read_register(register)
+        return self._device(address, "read", register).read_register(register)
 
     def write_register(self, address: int, register: int, value: int) -> None:
         """Write one register of the device at ``address``."""
         check_register_value(register, value)
-        self._device(address, f"write {register:#04x}").write_register(register, value)
+        self._device(address, "write", register).write_register(register, value)
 
     def close(self) -> None:
         """Nothing to release."""

@@ -9,24 +9,29 @@ latches DATAx_LSB, so one complete reading of N channels needs at least ``2 N`` 
 transfers (MSB then LSB per channel). :meth:`Ldc1614.read_scan` adds one STATUS read before the
 data (``2 N + 1``) to learn which channels converted since the last scan (UNREADCONVx) and the
 error channel; that is the minimum for a scan that also reports freshness.
+
+Per-scan cost: everything that depends only on the configuration (register addresses, UNREADCONVx
+masks, FIN f_REF, OFFSET / 2^16, tank capacitance) is computed once in the constructor, and a scan
+is decoded on Python ints and floats (numpy costs microseconds per call on 1-4 element arrays).
+The arithmetic is the same as the vectorised :mod:`~softinduct_ros.ldc1614.conversion` functions,
+operation for operation, so the values are bitwise equal (tested); :class:`Scan` builds its
+read-only numpy arrays only when they are asked for.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from softinduct_ros.ldc1614.bus import I2CBus
-from softinduct_ros.ldc1614.conversion import (
-    code_to_frequency_hz,
-    frequency_to_inductance_h,
-)
 from softinduct_ros.ldc1614.errors import LDCIdentityError
 from softinduct_ros.ldc1614.registers import (
     CHANNEL_REGISTERS,
@@ -35,7 +40,9 @@ from softinduct_ros.ldc1614.registers import (
     CONFIG_ACTIVE_CHAN,
     CONFIG_RESERVED,
     CONFIG_RESERVED_VALUE,
+    DATA_BITS,
     DATA_MAX,
+    DATA_MSB_ERRORS,
     DATA_MSB_VALUE,
     DEVICE_ID_VALUE,
     DRIVE_IDRIVE,
@@ -64,12 +71,15 @@ from softinduct_ros.ldc1614.timing import (
 )
 
 __all__ = [
+    "ChannelDecoder",
     "ChipState",
     "DriveCurrent",
     "Ldc1614",
     "Scan",
+    "channel_decoders",
     "config_word",
     "configuration_writes",
+    "decode_scan",
     "minimum_transfers_per_scan",
     "mux_config_word",
 ]
@@ -105,32 +115,51 @@ def _frozen(array: NDArray) -> NDArray:
     return array
 
 
+def _array_of(values_field: str, dtype: type[np.generic], doc: str) -> cached_property:
+    """A property giving ``values_field`` (a tuple) as a read-only array, built on first access."""
+    def build(scan: Scan) -> NDArray:
+        return _frozen(np.array(getattr(scan, values_field), dtype=dtype))
+
+    build.__doc__ = doc
+    return cached_property(build)
+
+
 @dataclass(frozen=True, eq=False)
 class Scan:
-    """One reading of every active channel (arrays are read-only, shape (N,)).
+    """One reading of every active channel.
+
+    The values are stored as tuples of Python numbers (what a message needs); the array
+    properties (read-only, shape (N,)) are built on first access.
 
     Attributes:
         sequence: Scan counter of this driver (0, 1, ...).
         stamp_s: Driver clock at the start of the read, s.
         channels: Chip channel numbers.
-        codes: 28-bit DATA codes (uint32).
-        frequency_hz: Sensor frequency, Hz.
-        inductance_h: Inductance, H; NaN where ``error_flags`` is non-zero.
-        error_flags: uint8, bit 0 under-range, 1 over-range, 2 watchdog, 3 amplitude (from the
+        code_values: 28-bit DATA codes.
+        frequency_values_hz: Sensor frequency, Hz.
+        inductance_values_h: Inductance, H; NaN where the error flags are non-zero.
+        error_flag_values: Bit 0 under-range, 1 over-range, 2 watchdog, 3 amplitude (from the
             DATA_MSB error bits, plus under/over-range for codes 0 / 0xFFFFFFF).
-        fresh: True where the channel converted since the previous scan (UNREADCONVx).
+        fresh_values: True where the channel converted since the previous scan (UNREADCONVx).
         status_word: Raw STATUS register read before the data.
     """
 
     sequence: int
     stamp_s: float
     channels: tuple[int, ...]
-    codes: NDArray[np.uint32]
-    frequency_hz: NDArray[np.float64]
-    inductance_h: NDArray[np.float64]
-    error_flags: NDArray[np.uint8]
-    fresh: NDArray[np.bool_]
+    code_values: tuple[int, ...]
+    frequency_values_hz: tuple[float, ...]
+    inductance_values_h: tuple[float, ...]
+    error_flag_values: tuple[int, ...]
+    fresh_values: tuple[bool, ...]
     status_word: int
+
+    codes = _array_of("code_values", np.uint32, "28-bit DATA codes, uint32, shape (N,), read-only.")
+    frequency_hz = _array_of("frequency_values_hz", np.float64, "Sensor frequency, Hz, shape (N,), read-only.")
+    inductance_h = _array_of("inductance_values_h", np.float64,
+                             "Inductance, H, shape (N,), read-only; NaN where ``error_flags`` is non-zero.")
+    error_flags = _array_of("error_flag_values", np.uint8, "ChannelError bits, uint8, shape (N,), read-only.")
+    fresh = _array_of("fresh_values", np.bool_, "True where the channel converted since the previous scan, (N,).")
 
     @property
     def status(self) -> Status:
@@ -234,14 +263,10 @@ class Ldc1614:
         self._clock = clock
         self._sequence = 0
         self._channels = config.physical_channels
-        self._capacitance_f = np.array([c.capacitance_f for c in config.channels])
-        self._fin = np.array([c.fin_divider for c in config.channels], dtype=float)
-        self._offset = np.array([c.offset for c in config.channels], dtype=float)
-        self._f_ref_hz = config.f_ref_all_hz
         self._expected = (config_word(config, sleep=False), mux_config_word(config))
-        self._unread_masks = tuple(int(unread_conversion_flag(ch)) for ch in self._channels)
-        self._data_registers = tuple((CHANNEL_REGISTERS[ch].data_msb, CHANNEL_REGISTERS[ch].data_lsb)
-                                     for ch in self._channels)
+        self._status_register = int(Register.STATUS)
+        self._last_unread_mask = int(unread_conversion_flag(self._channels[-1]))
+        self._decoders = channel_decoders(config)
 
     @property
     def transfers_per_scan(self) -> int:
@@ -333,39 +358,83 @@ class Ldc1614:
             BusError: If any transfer fails.
         """
         stamp = self._clock()
-        status = self._read(Register.STATUS)
-        if not status & self._unread_masks[-1]:
+        status = self.bus.read_register(self.address, self._status_register)
+        if not status & self._last_unread_mask:
             return None
         return self._read_data(stamp, status)
 
     def _read_data(self, stamp: float, status: int) -> Scan:
-        words = [(self._read(msb), self._read(lsb)) for msb, lsb in self._data_registers]
-        scan = self._decode(stamp, status, words)
+        read, address = self.bus.read_register, self.address
+        words = [(read(address, d.msb_register), read(address, d.lsb_register)) for d in self._decoders]
+        scan = decode_scan(self._decoders, self._sequence, stamp, self._channels, status, words)
         self._sequence += 1
         return scan
 
-    def _decode(self, stamp: float, status: int, words: list[tuple[int, int]]) -> Scan:
-        codes = np.array([(DATA_MSB_VALUE.get(msb) << 16) | lsb for msb, lsb in words], dtype=np.uint32)
-        flags = np.array([_error_flags(msb, int(code)) for (msb, _), code in zip(words, codes, strict=True)],
-                         dtype=np.uint8)
-        frequency = code_to_frequency_hz(codes, self._fin, self._f_ref_hz, self._offset)
-        inductance = np.where(flags == 0, frequency_to_inductance_h(frequency, self._capacitance_f), np.nan)
-        fresh = np.array([bool(status & mask) for mask in self._unread_masks])
-        return Scan(
-            sequence=self._sequence, stamp_s=stamp, channels=self._channels, codes=_frozen(codes),
-            frequency_hz=_frozen(frequency), inductance_h=_frozen(inductance), error_flags=_frozen(flags),
-            fresh=_frozen(fresh), status_word=status,
-        )
+
+class ChannelDecoder(NamedTuple):
+    """Per-configuration constants that turn one channel's DATA words into values.
+
+    Attributes:
+        msb_register: DATAx_MSB address (read first: it latches DATAx_LSB).
+        lsb_register: DATAx_LSB address.
+        unread_mask: The channel's UNREADCONVx bit of STATUS.
+        scale_hz: FIN_DIVIDER * f_REF, Hz.
+        offset_ratio: OFFSET / 2^16.
+        capacitance_f: Tank + parasitic capacitance, F.
+    """
+
+    msb_register: int
+    lsb_register: int
+    unread_mask: int
+    scale_hz: float
+    offset_ratio: float
+    capacitance_f: float
+
+
+def channel_decoders(config: Ldc1614Config) -> tuple[ChannelDecoder, ...]:
+    """The :class:`ChannelDecoder` of every active channel of ``config``, in scan order."""
+    return tuple(
+        ChannelDecoder(int(CHANNEL_REGISTERS[ch].data_msb), int(CHANNEL_REGISTERS[ch].data_lsb),
+                       int(unread_conversion_flag(ch)), float(settings.fin_divider) * config.f_ref_hz(index),
+                       float(settings.offset) / _OFFSET_SCALE, float(settings.capacitance_f))
+        for index, (ch, settings) in enumerate(zip(config.physical_channels, config.channels, strict=True))
+    )
+
+
+def decode_scan(decoders: tuple[ChannelDecoder, ...], sequence: int, stamp_s: float, channels: tuple[int, ...],
+                status: int, words: list[tuple[int, int]]) -> Scan:
+    """A :class:`Scan` from STATUS and the (MSB, LSB) words of each channel.
+
+    f = FIN f_REF (DATA / 2^28 + OFFSET / 2^16) and L = 1 / ((2 pi f)^2 C) (datasheet 7.3.3; seed
+    Ch IV), evaluated in the same order as :func:`~softinduct_ros.ldc1614.conversion.code_to_frequency_hz`
+    and :func:`~softinduct_ros.ldc1614.conversion.frequency_to_inductance_h`.
+    """
+    codes, frequencies, inductances, flags = [], [], [], []
+    for decoder, (msb, lsb) in zip(decoders, words, strict=True):
+        code = ((msb & _DATA_MSB_VALUE_MASK) << 16) | lsb
+        error = _MSB_ERROR_FLAGS[msb >> _DATA_MSB_ERRORS_SHIFT]
+        if code == 0:
+            error |= _UNDER_RANGE
+        elif code == DATA_MAX:
+            error |= _OVER_RANGE
+        frequency = decoder.scale_hz * (code / _DATA_SCALE + decoder.offset_ratio)
+        omega = _TWO_PI * frequency
+        codes.append(code)
+        frequencies.append(frequency)
+        inductances.append(1.0 / (omega * omega * decoder.capacitance_f) if error == 0 else math.nan)
+        flags.append(error)
+    return Scan(sequence=sequence, stamp_s=stamp_s, channels=channels, code_values=tuple(codes),
+                frequency_values_hz=tuple(frequencies), inductance_values_h=tuple(inductances),
+                error_flag_values=tuple(flags), fresh_values=tuple(bool(status & d.unread_mask) for d in decoders),
+                status_word=status)
 
 
 _UNDER_RANGE, _OVER_RANGE = int(ChannelError.UNDER_RANGE), int(ChannelError.OVER_RANGE)
-
-
-def _error_flags(msb: int, code: int) -> int:
-    """Message error bits of one channel: DATA_MSB bits, plus UR/OR for the codes 0 / 0xFFFFFFF."""
-    flags = data_error_to_channel_error(msb)
-    if code == 0:
-        flags |= _UNDER_RANGE
-    elif code == DATA_MAX:
-        flags |= _OVER_RANGE
-    return flags
+_DATA_MSB_VALUE_MASK = DATA_MSB_VALUE.mask
+_DATA_MSB_ERRORS_SHIFT = DATA_MSB_ERRORS.shift
+_MSB_ERROR_FLAGS = tuple(data_error_to_channel_error(bits << DATA_MSB_ERRORS.shift)
+                         for bits in range(DATA_MSB_ERRORS.max_value + 1))
+"""ChannelError bits of each value of the DATA_MSB error field (bits 15..12)."""
+_DATA_SCALE = float(1 << DATA_BITS)
+_OFFSET_SCALE = float(1 << 16)
+_TWO_PI = 2.0 * math.pi

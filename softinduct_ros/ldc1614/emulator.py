@@ -33,6 +33,13 @@ code runs on hardware and in simulation. Behaviour modelled:
 
 Fault injection: :meth:`inject_nack`, :meth:`inject_eio`, :meth:`inject_stuck_bus`,
 :meth:`inject_reset`. Faulty transfers raise :class:`BusError` with the matching errno.
+
+Per-access cost: the sequence's per-channel constants (register addresses, FIN, f_REF, OFFSET,
+fixed IDRIVE, R_s C) are taken from the registers once when the sequence starts (every register
+write restarts or stops it), a register access returns at once while no conversion can have
+completed (``_next_result_s``, a conservative bound; the exact test runs past it), and
+conversions are computed on Python floats in the same order as the vectorised
+:mod:`~softinduct_ros.ldc1614.conversion` functions, so codes and flags are bitwise the same.
 """
 
 from __future__ import annotations
@@ -47,8 +54,6 @@ import numpy as np
 
 from softinduct_ros.ldc1614.conversion import (
     DEFAULT_PARASITIC_CAPACITANCE_F,
-    frequency_to_code,
-    inductance_to_frequency_hz,
     parallel_resistance_ohm,
 )
 from softinduct_ros.ldc1614.errors import BusError
@@ -57,8 +62,8 @@ from softinduct_ros.ldc1614.registers import (
     CLOCK_FIN_DIVIDER,
     CLOCK_FREF_DIVIDER,
     CONFIG_ACTIVE_CHAN,
+    DATA_BITS,
     DATA_MAX,
-    DATA_MSB_VALUE,
     DRIVE_IDRIVE,
     DRIVE_INIT_IDRIVE,
     I2C_ADDRESSES,
@@ -100,13 +105,22 @@ DEFAULT_NOISE_RMS_H = 0.24e-9
 """RMS inductance noise of the seed's Smart Braid readings (Ch IV), H."""
 
 _DATA_LSB_MASK = 0xFFFF
+_DATA_SCALE = float(1 << DATA_BITS)
+_OFFSET_SCALE = float(1 << 16)
+_TWO_PI = 2.0 * math.pi
+_RESULT_MARGIN_S = 1e-6
+"""How far before the exact next result time :meth:`Ldc1614Emulator._update` starts checking, s
+(float rounding of the result times is below 1e-9 s even after years of ``time.monotonic``)."""
 # Hot-path masks as plain ints (IntFlag arithmetic costs about 1 us per operation).
 _ERR_UR, _ERR_OR, _ERR_AHE, _ERR_ALE = int(Status.ERR_UR), int(Status.ERR_OR), int(Status.ERR_AHE), int(Status.ERR_ALE)
 _DRDY = int(Status.DRDY)
+_STATUS = int(Register.STATUS)
 _UNREAD = tuple(int(unread_conversion_flag(ch)) for ch in range(N_CHANNELS))
 _SLEEP, _RP_OVERRIDE = int(ConfigFlag.SLEEP_MODE_EN), int(ConfigFlag.RP_OVERRIDE_EN)
 _DATA_MSB_CHANNEL = {int(regs.data_msb): ch for ch, regs in enumerate(CHANNEL_REGISTERS)}
 _DATA_LSB_CHANNEL = {int(regs.data_lsb): ch for ch, regs in enumerate(CHANNEL_REGISTERS)}
+_DATA_MSB_REGISTER = tuple(int(regs.data_msb) for regs in CHANNEL_REGISTERS)
+_DATA_LSB_REGISTER = tuple(int(regs.data_lsb) for regs in CHANNEL_REGISTERS)
 
 
 class SimulatedClock:
@@ -128,7 +142,8 @@ class SimulatedClock:
 
 @dataclass(frozen=True)
 class _Slot:
-    """Schedule of one channel in the running sequence (times relative to the sequence start)."""
+    """Schedule of one channel in the running sequence (times relative to the sequence start) and
+    the register settings its conversions use (fixed while the sequence runs)."""
 
     channel: int
     first_end_s: float
@@ -136,14 +151,18 @@ class _Slot:
     conversion_s: float
     f_ref_hz: float
     last_in_sequence: bool
+    data_msb: int
+    data_lsb: int
+    fin: int
+    fin_f_ref_hz: float  # FIN_DIVIDER * f_REF
+    offset_ratio: float  # OFFSET / 2^16
+    fixed_idrive: int | None  # IDRIVE with RP_OVERRIDE_EN = 1, else None (automatic amplitude)
+    capacitance_f: float
+    rs_c: float  # R_s C of the tank, s
 
 
-@dataclass(frozen=True)
-class _Conversion:
-    """Result of one conversion before ERR2OUT gating."""
-
-    data: int
-    status_errors: int  # Status error bits
+_Conversion = tuple[int, int]
+"""``(DATA, STATUS error bits)`` of one conversion before ERR2OUT gating."""
 
 
 class Ldc1614Emulator:
@@ -235,34 +254,41 @@ class Ldc1614Emulator:
         self._power_on()
         self.reset_count += 1
 
-    def _check_faults(self, action: str) -> None:
-        if self._clock() < self._stuck_until_s:
-            raise BusError(f"{action} at {self.address:#x}: bus stuck, transfer timed out", errno.ETIMEDOUT)
+    def _check_faults(self, now: float, kind: str, register: int) -> None:
+        """Raise the injected fault of this transfer, if any (``kind`` "read" / "write")."""
+        if not (now < self._stuck_until_s or self._nack_remaining > 0 or self._eio_remaining > 0):
+            return
+        action = f"{kind} of register {register:#04x} at {self.address:#x}"
+        if now < self._stuck_until_s:
+            raise BusError(f"{action}: bus stuck, transfer timed out", errno.ETIMEDOUT)
         if self._nack_remaining > 0:
             self._nack_remaining -= 1
-            raise BusError(f"{action} at {self.address:#x}: no ACK from device", errno.EREMOTEIO)
-        if self._eio_remaining > 0:
-            self._eio_remaining -= 1
-            raise BusError(f"{action} at {self.address:#x}: I/O error", errno.EIO)
+            raise BusError(f"{action}: no ACK from device", errno.EREMOTEIO)
+        self._eio_remaining -= 1
+        raise BusError(f"{action}: I/O error", errno.EIO)
 
     # ------------------------------------------------------------------ register interface
 
     def read_register(self, register: int) -> int:
         """One 16-bit register read as the I2C master sees it (with the chip's side effects)."""
-        self._check_faults(f"read of register {register:#04x}")
-        self._update(self._clock())
-        if register == Register.STATUS:
+        now = self._clock()
+        self._check_faults(now, "read", register)
+        if now >= self._next_result_s:
+            self._update(now)
+        if register == _STATUS:
             return self._read_status()
-        if register in _DATA_MSB_CHANNEL:
-            return self._read_data_msb(_DATA_MSB_CHANNEL[register])
-        if register in _DATA_LSB_CHANNEL:
-            return self._latched_lsb[_DATA_LSB_CHANNEL[register]]
+        channel = _DATA_MSB_CHANNEL.get(register)
+        if channel is not None:
+            return self._read_data_msb(channel)
+        channel = _DATA_LSB_CHANNEL.get(register)
+        if channel is not None:
+            return self._latched_lsb[channel]
         return self._regs.get(register, 0)
 
     def write_register(self, register: int, value: int) -> None:
         """One 16-bit register write (read-only and unknown registers ignore writes)."""
-        self._check_faults(f"write of register {register:#04x}")
         now = self._clock()
+        self._check_faults(now, "write", register)
         self._update(now)
         value &= 0xFFFF
         if register == Register.RESET_DEV:
@@ -294,17 +320,19 @@ class Ldc1614Emulator:
     def _power_on(self) -> None:
         self._regs: dict[int, int] = {int(reg): value for reg, value in RESET_VALUES.items()}
         self._latched_lsb = [0] * N_CHANNELS
-        self._unread: set[int] = set()
+        self._unread_bits = 0  # UNREADCONVx of STATUS
         self._drdy = False
         self._status_errors = 0
         self._err_chan = 0
         self._slots: tuple[_Slot, ...] = ()
         self._start_s = 0.0
         self._last_index = [-1] * N_CHANNELS
+        self._next_result_s = math.inf  # no conversion before this time (see _update)
 
     def _on_config_write(self, now: float, was_asleep: bool) -> None:
         if self.asleep:
             self._slots = ()
+            self._next_result_s = math.inf
             return
         self._start_sequence(now, calibrate=was_asleep)
 
@@ -312,6 +340,7 @@ class Ldc1614Emulator:
         self._start_s = now
         self._last_index = [-1] * N_CHANNELS
         self._slots = self._build_slots()
+        self._next_result_s = self._earliest_next_result_s()
         if calibrate and not self._regs[Register.CONFIG] & _RP_OVERRIDE:
             for slot in self._slots:
                 self._store_init_idrive(slot.channel, now)
@@ -336,9 +365,19 @@ class Ldc1614Emulator:
         slot_ends = np.cumsum([sd + ts + tc for sd, ts, tc, _ in timings])
         period = float(slot_ends[-1]) if autoscan else timings[0][2]
         return tuple(
-            _Slot(ch, float(end), period, tc, f_ref, last_in_sequence=(i == len(channels) - 1))
+            self._slot(ch, float(end), period, tc, f_ref, last_in_sequence=(i == len(channels) - 1))
             for i, (ch, end, (_, _, tc, f_ref)) in enumerate(zip(channels, slot_ends, timings, strict=True))
         )
+
+    def _slot(self, ch: int, first_end_s: float, period_s: float, conversion_s: float, f_ref_hz: float, *,
+              last_in_sequence: bool) -> _Slot:
+        regs = CHANNEL_REGISTERS[ch]
+        fin = CLOCK_FIN_DIVIDER.get(self._regs[regs.clock_dividers])
+        fixed = DRIVE_IDRIVE.get(self._regs[regs.drive_current]) if self._regs[Register.CONFIG] & _RP_OVERRIDE else None
+        capacitance_f = float(self._capacitance_f[ch])
+        return _Slot(ch, first_end_s, period_s, conversion_s, f_ref_hz, last_in_sequence, int(regs.data_msb),
+                     int(regs.data_lsb), fin, float(fin) * f_ref_hz, float(self._regs[regs.offset]) / _OFFSET_SCALE,
+                     fixed, capacitance_f, float(self._series_resistance_ohm[ch]) * capacitance_f)
 
     def _channel_valid(self, ch: int) -> bool:
         regs = CHANNEL_REGISTERS[ch]
@@ -365,60 +404,69 @@ class Ldc1614Emulator:
     # ------------------------------------------------------------------ internals: conversions
 
     def _update(self, now: float) -> None:
+        """Complete every conversion that ended by ``now`` (the latest one per channel)."""
+        start_s = self._start_s
         for slot in self._slots:
-            elapsed = now - self._start_s - slot.first_end_s
+            elapsed = now - start_s - slot.first_end_s
             if elapsed < 0:
                 continue
             index = math.floor(elapsed / slot.period_s)
             if index > self._last_index[slot.channel]:
                 self._last_index[slot.channel] = index
-                end_s = self._start_s + slot.first_end_s + index * slot.period_s
+                end_s = start_s + slot.first_end_s + index * slot.period_s
                 self._complete(slot, end_s - 0.5 * slot.conversion_s)
+        self._next_result_s = self._earliest_next_result_s()
+
+    def _earliest_next_result_s(self) -> float:
+        """A time before which no slot can complete a result it has not completed yet, s.
+
+        The next result of a slot ends at start + first_end + (last index + 1) period; the bound
+        sits :data:`_RESULT_MARGIN_S` earlier so that float rounding in :meth:`_update` can never
+        make a result due before it. Accesses before the bound skip :meth:`_update`.
+        """
+        return min((self._start_s + slot.first_end_s + (self._last_index[slot.channel] + 1) * slot.period_s
+                    - _RESULT_MARGIN_S for slot in self._slots), default=math.inf)
 
     def _complete(self, slot: _Slot, t_mid_s: float) -> None:
-        conversion = self._convert(slot, t_mid_s)
-        regs = CHANNEL_REGISTERS[slot.channel]
-        msb_errors = self._gate_errors(conversion.status_errors)
-        self._regs[regs.data_msb] = msb_errors | DATA_MSB_VALUE.put(0, conversion.data >> 16)
-        self._regs[regs.data_lsb] = conversion.data & _DATA_LSB_MASK
-        self._unread.add(slot.channel)
-        if conversion.status_errors:
-            self._status_errors |= conversion.status_errors
+        data, status_errors = self._convert(slot, t_mid_s)
+        msb_errors = self._gate_errors(status_errors) if status_errors else 0
+        self._regs[slot.data_msb] = msb_errors | (data >> 16)  # DATA[27:16]: data <= 0xFFFFFFF
+        self._regs[slot.data_lsb] = data & _DATA_LSB_MASK
+        self._unread_bits |= _UNREAD[slot.channel]
+        if status_errors:
+            self._status_errors |= status_errors
             self._err_chan = slot.channel
         if slot.last_in_sequence:
             self._drdy = True
 
     def _convert(self, slot: _Slot, t_mid_s: float) -> _Conversion:
-        ch = slot.channel
-        inductance = self.inductance_h(ch, t_mid_s)
+        inductance = self.inductance_h(slot.channel, t_mid_s)
         if not (math.isfinite(inductance) and inductance > 0):
-            return _Conversion(DATA_MAX, _ERR_OR | _ERR_ALE)
+            return DATA_MAX, _ERR_OR | _ERR_ALE
         noisy = max(inductance + self._noise_rms_h * float(self._rng.standard_normal()), inductance * 1e-3)
-        f_sensor = float(inductance_to_frequency_hz(noisy, self._capacitance_f[ch]))
-        amplitude_errors = self._amplitude_errors(ch, noisy)
-        return self._quantise(ch, f_sensor, slot.f_ref_hz, amplitude_errors)
+        f_sensor = 1.0 / (_TWO_PI * math.sqrt(noisy * slot.capacitance_f))  # inductance_to_frequency_hz
+        return self._quantise(slot, f_sensor, self._amplitude_errors(slot, noisy))
 
-    def _quantise(self, ch: int, f_sensor: float, f_ref: float, extra: int) -> _Conversion:
-        regs = CHANNEL_REGISTERS[ch]
-        fin = CLOCK_FIN_DIVIDER.get(self._regs[regs.clock_dividers])
-        if f_sensor / fin >= f_ref / 4.0 or f_sensor > SENSOR_FREQUENCY_MAX_HZ:
-            return _Conversion(DATA_MAX, _ERR_OR | extra)
+    @staticmethod
+    def _quantise(slot: _Slot, f_sensor: float, extra: int) -> _Conversion:
+        """DATA = round(2^28 (f / (FIN f_REF) - OFFSET / 2^16)) with range errors (frequency_to_code)."""
+        f_ref = slot.f_ref_hz
+        if f_sensor / slot.fin >= f_ref / 4.0 or f_sensor > SENSOR_FREQUENCY_MAX_HZ:
+            return DATA_MAX, _ERR_OR | extra
         if f_sensor < SENSOR_FREQUENCY_MIN_HZ:
-            return _Conversion(0, _ERR_UR | extra)
-        code = round(float(frequency_to_code(f_sensor, fin, f_ref, self._regs[regs.offset])))
+            return 0, _ERR_UR | extra
+        code = round((f_sensor / slot.fin_f_ref_hz - slot.offset_ratio) * _DATA_SCALE)
         if code < 0:
-            return _Conversion(0, _ERR_UR | extra)
+            return 0, _ERR_UR | extra
         if code > DATA_MAX:
-            return _Conversion(DATA_MAX, _ERR_OR | extra)
-        return _Conversion(code, extra)
+            return DATA_MAX, _ERR_OR | extra
+        return code, extra
 
-    def _amplitude_errors(self, ch: int, inductance: float) -> int:
+    @staticmethod
+    def _amplitude_errors(slot: _Slot, inductance: float) -> int:
         """Amplitude error bit of a conversion: fixed IDRIVE as written, auto drive as corrected."""
-        rp = float(parallel_resistance_ohm(inductance, self._capacitance_f[ch], self._series_resistance_ohm[ch]))
-        if self._regs[Register.CONFIG] & _RP_OVERRIDE:
-            code = DRIVE_IDRIVE.get(self._regs[CHANNEL_REGISTERS[ch].drive_current])
-        else:
-            code = recommended_idrive_code(rp)
+        rp = inductance / slot.rs_c  # parallel_resistance_ohm: R_p = L / (R_s C)
+        code = slot.fixed_idrive if slot.fixed_idrive is not None else recommended_idrive_code(rp)
         amplitude_v = rp * IDRIVE_CURRENT_A[code]
         if amplitude_v > AMPLITUDE_MAX_V:
             return _ERR_AHE
@@ -438,11 +486,9 @@ class Ldc1614Emulator:
     # ------------------------------------------------------------------ internals: reads
 
     def _status_word(self) -> int:
-        word = self._status_errors | STATUS_ERR_CHAN.put(0, self._err_chan)
+        word = self._status_errors | (self._err_chan << STATUS_ERR_CHAN.shift) | self._unread_bits
         if self._drdy:
             word |= _DRDY
-        for ch in self._unread:
-            word |= _UNREAD[ch]
         return word
 
     def _read_status(self) -> int:
@@ -453,10 +499,9 @@ class Ldc1614Emulator:
         return word
 
     def _read_data_msb(self, ch: int) -> int:
-        regs = CHANNEL_REGISTERS[ch]
-        self._latched_lsb[ch] = self._regs[regs.data_lsb]
-        self._unread.discard(ch)
-        return self._regs[regs.data_msb]
+        self._latched_lsb[ch] = self._regs[_DATA_LSB_REGISTER[ch]]
+        self._unread_bits &= ~_UNREAD[ch]
+        return self._regs[_DATA_MSB_REGISTER[ch]]
 
 
 _DRIVE_CURRENT_REGISTERS = frozenset(int(regs.drive_current) for regs in CHANNEL_REGISTERS)

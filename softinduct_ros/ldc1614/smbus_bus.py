@@ -76,21 +76,23 @@ class SMBusI2CBus:
             raise BusError(f"{self.name}: cannot set the adapter timeout/retries: {err.strerror or err}",
                            err.errno) from err
 
-    def _transfer(self, action: str, *messages: i2c_msg) -> None:
+    def _transfer(self, kind: str, address: int, register: int, *messages: i2c_msg) -> None:
+        """One I2C_RDWR transfer; the error text (``kind`` "read" / "write") is formatted only on failure."""
         self.transfer_count += 1
         if self._smbus.fd is None:
-            raise BusError(f"{self.name}: {action} on a closed bus")
+            raise BusError(f"{self.name}: {kind} of register {register:#04x} at {address:#x} on a closed bus")
         try:
             self._smbus.i2c_rdwr(*messages)
         except OSError as err:
-            raise BusError(f"{self.name}: {action} failed: {err.strerror or err}", err.errno) from err
+            raise BusError(f"{self.name}: {kind} of register {register:#04x} at {address:#x} failed: "
+                           f"{err.strerror or err}", err.errno) from err
 
     def read_register(self, address: int, register: int) -> int:
         """Read one 16-bit register, MSB first."""
         check_register_value(register, 0)
         pointer = i2c_msg.write(address, [register])
         reply = i2c_msg.read(address, 2)
-        self._transfer(f"read of register {register:#04x} at {address:#x}", pointer, reply)
+        self._transfer("read", address, register, pointer, reply)
         msb, lsb = bytes(reply)
         return (msb << 8) | lsb
 
@@ -98,7 +100,7 @@ class SMBusI2CBus:
         """Write one 16-bit register, MSB first."""
         check_register_value(register, value)
         message = i2c_msg.write(address, [register, (value >> 8) & 0xFF, value & 0xFF])
-        self._transfer(f"write of register {register:#04x} at {address:#x}", message)
+        self._transfer("write", address, register, message)
 
     def close(self) -> None:
         """Close the adapter file descriptor (idempotent)."""

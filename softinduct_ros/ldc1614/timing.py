@@ -26,6 +26,7 @@ approximation of the datasheet's resolution-vs-RCOUNT guidance, not a noise meas
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
@@ -233,10 +234,14 @@ def idrive_codes_for_rp(rp_ohm: float) -> tuple[int, int]:
 
 
 def recommended_idrive_code(rp_ohm: float) -> int:
-    """The lowest IDRIVE code giving at least 1.2 V amplitude (clamped to 0..31)."""
-    amplitudes_v = np.asarray(IDRIVE_CURRENT_A) * rp_ohm
-    reaching = np.flatnonzero(amplitudes_v >= AMPLITUDE_MIN_V)
-    return int(reaching[0]) if reaching.size else DRIVE_IDRIVE.max_value
+    """The lowest IDRIVE code giving at least 1.2 V amplitude (clamped to 0..31).
+
+    Runs once per emulated conversion, so it bisects the increasing current table on Python
+    floats (the amplitude ``current * rp_ohm`` is monotonic in the code) instead of building arrays.
+    """
+    if not IDRIVE_CURRENT_A[-1] * rp_ohm >= AMPLITUDE_MIN_V:  # also NaN
+        return DRIVE_IDRIVE.max_value
+    return bisect.bisect_left(IDRIVE_CURRENT_A, AMPLITUDE_MIN_V, key=lambda current_a: current_a * rp_ohm)
 
 
 def lowest_deglitch_above(f_sensor_max_hz: float) -> Deglitch:

@@ -15,13 +15,18 @@ Acquisition runs in its own thread that sleeps until each poll deadline, not in 
 timer: the executor's per-callback cost (DESIGN.md §4) and its jitter at 1 kHz made the node
 drop 10-20 % of the scans on a loaded 2-core machine. The executor keeps the coil-inductance
 subscription, parameter services and diagnostics; publishing from the thread is safe in rclpy.
+
+Per-scan work in the thread is kept to what changes: the stamp is read from the clock's handle
+(the same rcl call as ``Clock.now()``, without building an ``rclpy.time.Time``), and one
+``InductanceArray`` is reused, with only stamp, values and sequence assigned per scan (rclpy
+converts the message when ``publish`` returns, so reuse is safe; names and frame_id are set
+once, frame_id again when the parameter changes).
 """
 
 from __future__ import annotations
 
 import math
 import threading
-import time
 from collections.abc import Mapping
 from typing import Any
 
@@ -44,10 +49,11 @@ from softinduct_ros.ldc1614 import (
     SMBusI2CBus,
     derive_config,
 )
-from softinduct_ros.ldc1614.reader import ReaderHealth, ResilientReader
+from softinduct_ros.ldc1614.reader import POLLS_PER_SCAN, ReaderHealth, ResilientReader
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.periodic import run_periodically
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "Ldc1614ReaderNode", "main"]
@@ -56,11 +62,6 @@ _DEGLITCH = {"auto": None, "1MHz": Deglitch.MHZ_1_0, "3.3MHz": Deglitch.MHZ_3_3,
              "10MHz": Deglitch.MHZ_10, "33MHz": Deglitch.MHZ_33}
 _FLAG_NAMES = {ChannelError.UNDER_RANGE: "under-range", ChannelError.OVER_RANGE: "over-range (open coil?)",
                ChannelError.WATCHDOG: "watchdog timeout", ChannelError.AMPLITUDE: "amplitude error"}
-# The acquisition thread polls STATUS this many times per scan period and reads a scan only
-# when a complete new one is there (one transfer otherwise). Polling at exactly the scan rate
-# lost 10-20 % of the scans to phase drift and scheduling jitter on a loaded 2-core machine
-# (measured here); two polls per period leave a whole period of slack.
-POLLS_PER_SCAN = 2.0
 # Chip settings that may be given explicitly; 0 (or -1 for idrive) means "derive".
 _OVERRIDES = ("rcount", "settlecount", "fin_divider", "fref_divider")
 
@@ -168,6 +169,9 @@ class Ldc1614ReaderNode(SoftinductNode):
         bus = self._make_bus()
         self._reader = ResilientReader(Ldc1614(bus, self._config), retry_max_s=self.params["retry_max_s"])
         self._pub = self.create_publisher(InductanceArray, "inductance", qos_profile_sensor_data)
+        self._clock_handle = self.get_clock().handle
+        self._msg = InductanceArray(channel_names=self._names)
+        self._msg.header.frame_id = self.params["frame_id"]
         self._sequence = 0
         self._published_in_window = 0
         self._window_start_ns = self.get_clock().now().nanoseconds
@@ -203,9 +207,11 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._emulator.set_inductances([v if math.isfinite(v) else math.nan for v in given])
 
     def on_parameters_changed(self, names: set[str]) -> None:
-        """Apply runtime changes of ``sim_inductance_h`` to the emulated coils."""
+        """Apply runtime changes of ``sim_inductance_h`` to the emulated coils and of ``frame_id``."""
         if "sim_inductance_h" in names and self._emulator is not None:
             self._apply_sim_constants()
+        if "frame_id" in names:
+            self._msg.header.frame_id = self.params["frame_id"]
 
     def _on_coil_inductance(self, msg: InductanceArray) -> None:
         assert self._emulator is not None
@@ -214,33 +220,27 @@ class Ldc1614ReaderNode(SoftinductNode):
                 self._emulator.set_inductance(self._names.index(name), value)
 
     def _acquire(self) -> None:
-        """Poll POLLS_PER_SCAN times per scan period until closed; a late poll runs at once."""
-        period_s = 1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz)
-        deadline = time.monotonic()
-        while self._running.is_set():
-            deadline = max(deadline + period_s, time.monotonic() - period_s)
-            delay = deadline - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-            self._poll()
+        """Poll POLLS_PER_SCAN times per scan period until closed."""
+        run_periodically(1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz), self._running, self._poll)
 
     def _poll(self) -> None:
-        stamp = self.get_clock().now()
-        result = self._reader.poll(stamp.nanoseconds * 1e-9)
-        if result.scan is None:
+        with self._clock_handle:
+            stamp_ns = self._clock_handle.get_now().nanoseconds
+        scan = self._reader.poll(stamp_ns * 1e-9).scan
+        if scan is None:
             return
-        self._last_scan = result.scan
-        self._pub.publish(self._message(result.scan, stamp.to_msg()))
+        self._last_scan = scan
+        self._pub.publish(self._message(scan, stamp_ns))
 
-    def _message(self, scan: Scan, stamp: Any) -> InductanceArray:
-        msg = InductanceArray()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.params["frame_id"]
-        msg.channel_names = self._names
-        msg.data_codes = scan.codes.tolist()
-        msg.frequency_hz = scan.frequency_hz.tolist()
-        msg.inductance_h = scan.inductance_h.tolist()
-        msg.error_flags = scan.error_flags.tolist()
+    def _message(self, scan: Scan, stamp_ns: int) -> InductanceArray:
+        """The reused message filled with ``scan``, stamped ``stamp_ns`` (node clock, ns)."""
+        msg = self._msg
+        stamp = msg.header.stamp
+        stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        msg.data_codes = scan.code_values
+        msg.frequency_hz = scan.frequency_values_hz
+        msg.inductance_h = scan.inductance_values_h
+        msg.error_flags = scan.error_flag_values
         msg.sequence = self._sequence
         self._sequence = (self._sequence + 1) & 0xFFFFFFFF
         self._published_in_window += 1
@@ -275,12 +275,12 @@ class Ldc1614ReaderNode(SoftinductNode):
             if scan is None or self._reader.health is not ReaderHealth.RUNNING:
                 statuses.append(self.status(f"channel {name}", Level.STALE, f"{name}: no data"))
                 continue
-            flags = int(scan.error_flags[index])
+            flags = scan.error_flag_values[index]
             level = Level.ERROR if flags else Level.OK
             statuses.append(self.status(
                 f"channel {name}", level, f"{name}: {_describe_flags(flags)}",
-                inductance_h=float(scan.inductance_h[index]), frequency_hz=float(scan.frequency_hz[index]),
-                data_code=int(scan.codes[index]), error_flags=flags))
+                inductance_h=scan.inductance_values_h[index], frequency_hz=scan.frequency_values_hz[index],
+                data_code=scan.code_values[index], error_flags=flags))
         return statuses
 
     def close(self) -> None:

@@ -12,11 +12,20 @@ Header stamps are simulated time when ``/clock`` is published, else the node clo
 ``/valve_command`` whose stamp is older than ``max_stamp_age_s`` or more than
 ``max_future_stamp_s`` ahead of that same time base is not applied (the last command is kept and
 ``command_timeout_s`` keeps running), counted on the ``stamps`` status (WARN).
+
+Integration runs in its own thread that sleeps until each tick deadline (period
+``min(1 ms, 1 / publish_rate_hz)``, as the executor timer had), not in an executor timer: at
+1 kHz the default executor's per-callback cost (DESIGN.md §4) was about a third of the node's CPU.
+The executor keeps ``/valve_command`` (handed over as one ``(command, wall time)`` tuple), the
+parameter services and ``/diagnostics``; a lock keeps load changes and the report's counters
+between ticks. Publishing reuses one message per topic with one shared stamp object, assigning
+only the values that change (rclpy converts a message within ``publish``).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import replace
 
@@ -30,6 +39,7 @@ from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureAr
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.periodic import run_periodically
 from softinduct_ros.nodes.runtime import main_for
 from softinduct_ros.sim.bellows_joint import BellowsConfig, BellowsJoint
 from softinduct_ros.sim.continuum import ContinuumConfig, ContinuumManipulator
@@ -116,8 +126,12 @@ class PlantSimNode(SoftinductNode):
         self.bed = build_bed_from_parameters(self.params.values())
         self._names = list(self.bed.actuator_names)
         self._step_s = 1.0 / self.params["integration_rate_hz"]
-        self._command = np.zeros(len(self._names))
-        self._command_wall_s = -math.inf
+        self._publish_period_s = 1.0 / self.params["publish_rate_hz"]
+        self._real_time_factor = self.params["real_time_factor"]
+        self._max_catch_up_steps = self.params["max_catch_up_steps"]
+        self._vented = np.zeros(len(self._names))
+        self._vented.setflags(write=False)
+        self._command = (self._vented, -math.inf)  # (valve command Pa, wall time it arrived s), swapped whole
         self._observation = self.bed.observe()
         self._pubs = {
             "inductance": self.create_publisher(InductanceArray, "/sim/coil_inductance", qos_profile_sensor_data),
@@ -126,20 +140,44 @@ class PlantSimNode(SoftinductNode):
             "lengths": self.create_publisher(ActuatorLengthArray, "/sim/actuator_lengths", qos_profile_sensor_data),
         }
         self._clock_pub = self.create_publisher(Clock, "/clock", 10) if self.params["publish_clock"] else None
+        self._clock_handle = self.get_clock().handle
+        self._stamp = Time()
+        self._messages = self._reused_messages()
         self.create_subscription(PressureArray, "/valve_command", self._on_command, qos_profile_sensor_data)
         self._wall_start_s = time.monotonic()
         self._sim_start_s = self.bed.time_s
         self._next_publish_s = self.bed.time_s
         self._stats = {"steps": 0, "dropped_s": 0.0, "ticks": 0, "late_ticks": 0, "bad_commands": 0}
-        self.create_timer(min(1e-3, 1.0 / self.params["publish_rate_hz"]), self._tick)
+        self._lock = threading.Lock()
+        self._running = threading.Event()
+        self._running.set()
+        self._thread = threading.Thread(target=self._integrate, name="plant_sim-integration", daemon=True)
         self.create_timer(1.0, self._report)
+        self._thread.start()
+
+    def _reused_messages(self) -> tuple[InductanceArray, PressureArray, JointState, ActuatorLengthArray, Clock]:
+        """One message per topic with the constant fields set; every header shares ``self._stamp``."""
+        n = len(self._names)
+        messages = (
+            InductanceArray(channel_names=list(self.bed.channel_names), data_codes=[0] * n,
+                            frequency_hz=[math.nan] * n, error_flags=[0] * n),
+            PressureArray(names=self._names),
+            JointState(name=list(self._observation.truth_names)),
+            ActuatorLengthArray(names=self._names, velocity_m_per_s=[math.nan] * n, valid=[True] * n),
+        )
+        for msg in messages:
+            msg.header.stamp = self._stamp
+            msg.header.frame_id = "sim"
+        return (*messages, Clock(clock=self._stamp))
 
     def on_parameters_changed(self, names: set[str]) -> None:
-        """Apply runtime load changes."""
-        if "load_torque_n_m" in names and isinstance(self.bed, RevoluteJoint):
-            self.bed.set_load(load_torque_n_m=self.params["load_torque_n_m"])
-        if names & {"end_mass_kg", "lateral_force_n"} and isinstance(self.bed, BellowsJoint):
-            self.bed.set_load(end_mass_kg=self.params["end_mass_kg"], lateral_force_n=self.params["lateral_force_n"])
+        """Apply runtime load changes (between two ticks)."""
+        with self._lock:
+            if "load_torque_n_m" in names and isinstance(self.bed, RevoluteJoint):
+                self.bed.set_load(load_torque_n_m=self.params["load_torque_n_m"])
+            if names & {"end_mass_kg", "lateral_force_n"} and isinstance(self.bed, BellowsJoint):
+                self.bed.set_load(end_mass_kg=self.params["end_mass_kg"],
+                                  lateral_force_n=self.params["lateral_force_n"])
 
     def stamp_clock_ns(self) -> int:
         """Simulated time when this node publishes ``/clock`` (its stamps' time base), else the node clock."""
@@ -156,61 +194,76 @@ class PlantSimNode(SoftinductNode):
         if not set(self._names) <= set(lookup):  # wrong length or names: keep the last command
             self._stats["bad_commands"] += 1
             return
-        self._command = np.array([lookup[n] for n in self._names], dtype=float)
-        self._command_wall_s = time.monotonic()
+        self._command = (np.array([lookup[n] for n in self._names], dtype=float), time.monotonic())
 
     def _current_command(self, wall_s: float) -> np.ndarray:
+        command, arrived_s = self._command
         timeout = self.params["command_timeout_s"]
-        if timeout > 0.0 and wall_s - self._command_wall_s > timeout:
-            return np.zeros(len(self._names))
-        return self._command
+        if timeout > 0.0 and wall_s - arrived_s > timeout:
+            return self._vented
+        return command
+
+    def _integrate(self) -> None:
+        """Tick every ``min(1 ms, publish period)`` until closed (the executor timer's period)."""
+        run_periodically(min(1e-3, self._publish_period_s), self._running, self._locked_tick)
+
+    def _locked_tick(self) -> None:
+        with self._lock:
+            if self._running.is_set():
+                self._tick()
 
     def _tick(self) -> None:
         wall = time.monotonic()
-        target = self._sim_start_s + (wall - self._wall_start_s) * self.params["real_time_factor"]
+        target = self._sim_start_s + (wall - self._wall_start_s) * self._real_time_factor
         due = int((target - self.bed.time_s) / self._step_s)
-        self._stats["ticks"] += 1
-        if due > self.params["max_catch_up_steps"]:
-            self._stats["late_ticks"] += 1
-            self._stats["dropped_s"] += (due - self.params["max_catch_up_steps"]) * self._step_s
-            self._sim_start_s -= (due - self.params["max_catch_up_steps"]) * self._step_s
-            due = self.params["max_catch_up_steps"]
+        stats = self._stats
+        stats["ticks"] += 1
+        if due > self._max_catch_up_steps:
+            stats["late_ticks"] += 1
+            stats["dropped_s"] += (due - self._max_catch_up_steps) * self._step_s
+            self._sim_start_s -= (due - self._max_catch_up_steps) * self._step_s
+            due = self._max_catch_up_steps
         command = self._current_command(wall)
         for _ in range(due):
             self._observation = self.bed.step(command, self._step_s)
-            self._stats["steps"] += 1
+            stats["steps"] += 1
             if self.bed.time_s + 1e-12 >= self._next_publish_s:
                 self._publish(self._observation)
-                self._next_publish_s += 1.0 / self.params["publish_rate_hz"]
+                self._next_publish_s += self._publish_period_s
 
-    def _stamp(self, sim_time_s: float) -> Time:
+    def _set_stamp(self, sim_time_s: float) -> None:
+        """Set the shared header stamp: simulated time with ``/clock``, else the node clock."""
         if self._clock_pub is None:
-            return self.get_clock().now().to_msg()
-        stamp = Time()
-        nanoseconds = round(sim_time_s * 1e9)
-        stamp.sec, stamp.nanosec = nanoseconds // 10**9, nanoseconds % 10**9
-        return stamp
+            with self._clock_handle:
+                nanoseconds = self._clock_handle.get_now().nanoseconds
+        else:
+            nanoseconds = round(sim_time_s * 1e9)
+        self._stamp.sec, self._stamp.nanosec = divmod(nanoseconds, 10**9)
 
     def _publish(self, obs: Observation) -> None:
-        stamp = self._stamp(obs.time_s)
-        n = len(self._names)
-        inductance = InductanceArray(channel_names=list(self.bed.channel_names), data_codes=[0] * n,
-                                     frequency_hz=[math.nan] * n,
-                                     inductance_h=[float(v) for v in obs.coil_inductance_h],
-                                     error_flags=[0] * n, sequence=self._stats["steps"] % 2**32)
-        pressures = PressureArray(names=self._names, pressure_pa=[float(v) for v in obs.pressure_pa])
-        truth = JointState(name=list(obs.truth_names), position=[float(v) for v in obs.truth_position],
-                           velocity=[float(v) for v in obs.truth_velocity])
-        lengths = ActuatorLengthArray(names=self._names, length_m=[float(v) for v in obs.actuator_length_m],
-                                      velocity_m_per_s=[math.nan] * n, valid=[True] * n)
-        for key, msg in (("inductance", inductance), ("pressures", pressures), ("truth", truth), ("lengths", lengths)):
-            msg.header.stamp = stamp
-            msg.header.frame_id = "sim"
-            self._pubs[key].publish(msg)
+        self._set_stamp(obs.time_s)
+        inductance, pressures, truth, lengths, clock = self._messages
+        inductance.inductance_h = _floats(obs.coil_inductance_h)
+        inductance.sequence = self._stats["steps"] % 2**32
+        pressures.pressure_pa = _floats(obs.pressure_pa)
+        if list(obs.truth_names) != truth.name:
+            truth.name = list(obs.truth_names)
+        truth.position = _floats(obs.truth_position)
+        truth.velocity = _floats(obs.truth_velocity)
+        lengths.length_m = _floats(obs.actuator_length_m)
+        pubs = self._pubs
+        pubs["inductance"].publish(inductance)
+        pubs["pressures"].publish(pressures)
+        pubs["truth"].publish(truth)
+        pubs["lengths"].publish(lengths)
         if self._clock_pub is not None:
-            self._clock_pub.publish(Clock(clock=stamp))
+            self._clock_pub.publish(clock)
 
     def _report(self) -> None:
+        with self._lock:
+            self._report_and_reset()
+
+    def _report_and_reset(self) -> None:
         stats = self._stats
         behind = stats["late_ticks"] > 0
         level = Level.WARN if behind or stats["bad_commands"] else Level.OK
@@ -223,7 +276,20 @@ class PlantSimNode(SoftinductNode):
         stats.update(steps=0, ticks=0, late_ticks=0, dropped_s=0.0, bad_commands=0)
 
     def close(self) -> None:
-        """Nothing to put in a safe state: the plant is simulated."""
+        """Stop the integration thread (nothing to put in a safe state: the plant is simulated)."""
+        self._running.clear()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+
+    def destroy_node(self) -> None:
+        """Stop the integration thread first, also when :meth:`close` was not called."""
+        self.close()
+        super().destroy_node()
+
+
+def _floats(values: object) -> list[float]:
+    """``values`` (array or sequence) as a list of Python floats, bitwise the same values."""
+    return np.asarray(values, dtype=float).tolist()
 
 
 main = main_for(PlantSimNode)
