@@ -47,6 +47,7 @@ from softinduct_ros.estimation.fits import (
     force_polynomial_from_model,
     read_ros_parameters,
 )
+from softinduct_ros.estimation.halves import HalfTargets, calibration_halves
 from softinduct_ros.estimation.lengths import LengthCalibration, lengths_from_scan
 from softinduct_ros.estimation.revolute import RevoluteConfig, estimate_revolute
 from softinduct_ros.experiments.errors import ExperimentConfigError, ExperimentError
@@ -301,12 +302,15 @@ def _fit_continuum(data: SweepData) -> tuple[CalibrationModel, tuple[float, floa
 
 
 def _fit_bellows(data: SweepData) -> tuple[BellowsCalibration, float, dict[str, float]]:
-    """Table 6.3 two-sensor models on ``u_imu / 2``, ``v_imu / 2``; ``a_p`` on the 0 kg segment."""
+    """Table 6.3 two-sensor models on per-half targets from the IMU and motion-capture tip pose
+    (:func:`~softinduct_ros.estimation.halves.calibration_halves`, as ``softinduct calibrate``'s
+    default ``--halves pose``); ``a_p`` on the 0 kg segment."""
     u, v = data.column("u_imu"), data.column("v_imu")
-    keep = _finite_rows(data.inductance_h, u, v)
+    plate = np.column_stack([data.column(name) for name in ("x_mocap", "y_mocap", "z_mocap")])
+    targets = calibration_halves(HalfTargets.POSE, u, v, plate)
+    keep = _finite_rows(data.inductance_h, *targets.values())
     channels = {name: data.inductance_h[keep, i] for i, name in enumerate(data.channel_names)}
-    halves = {"u_a": u[keep] / 2, "u_b": u[keep] / 2, "v_a": v[keep] / 2, "v_b": v[keep] / 2}
-    calibration = fit_bellows_calibration(channels, halves, sensors=2)
+    calibration = fit_bellows_calibration(channels, {k: t[keep] for k, t in targets.items()}, sensors=2)
     zero_kg = data.time_s < _BELLOWS_SEGMENT_S
     delta_2 = (data.pressure_pa[:, 1] - data.pressure_pa[:, 3]) / 2.0
     line = _linear(u[zero_kg], delta_2[zero_kg], "u", ("rad", "Pa"))
