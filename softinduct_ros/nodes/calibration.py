@@ -30,6 +30,7 @@ from softinduct_ros.estimation.lengths import LengthCalibration, LengthStatus, l
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.qos import SCAN_STREAM_QOS
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "CalibrationNode", "calibration_reason", "main"]
@@ -74,7 +75,7 @@ class CalibrationNode(SoftinductNode):
         super().__init__("calibration", PARAMETERS, consistency=[calibration_reason], **node_kwargs)
         self._set_calibration()
         self._pub = self.create_publisher(ActuatorLengthArray, "actuator_lengths", qos_profile_sensor_data)
-        self.create_subscription(InductanceArray, "inductance", self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(InductanceArray, "inductance", self._on_scan, SCAN_STREAM_QOS)
         self._counts: Counter[tuple[str, LengthStatus]] = Counter()
         self._scans = 0
         self._missed = 0

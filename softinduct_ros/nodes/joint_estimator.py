@@ -42,6 +42,7 @@ from softinduct_ros.estimation.joint import InputPicker, JointEstimator, JointMo
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.qos import SCAN_STREAM_QOS
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "JointEstimatorNode", "config_reason", "main"]
@@ -134,10 +135,10 @@ class JointEstimatorNode(SoftinductNode):
         self._joint_pub = self.create_publisher(JointState, "joint_states", OUTPUT_QOS)
         self._estimate_pub = self.create_publisher(JointEstimate, "joint_estimate", OUTPUT_QOS)
         if self._config.mode in (JointMode.REVOLUTE, JointMode.CONTINUUM):
-            self.create_subscription(ActuatorLengthArray, "actuator_lengths", self._on_lengths, qos_profile_sensor_data)
+            self.create_subscription(ActuatorLengthArray, "actuator_lengths", self._on_lengths, SCAN_STREAM_QOS)
             self.create_subscription(PressureArray, "pressures", self._on_pressures, qos_profile_sensor_data)
         else:
-            self.create_subscription(InductanceArray, "inductance", self._on_inductance, qos_profile_sensor_data)
+            self.create_subscription(InductanceArray, "inductance", self._on_inductance, SCAN_STREAM_QOS)
         self._invalid = 0
         self._published = 0
         self._last: JointOutput | None = None
