@@ -9,7 +9,7 @@ under the events executor, with the simulated joint's fitted calibration
 2 cores that saturates the machine at these rates, docs/performance.md). Checks: every node alive, no RSS growth
 trend (the last third's median RSS at most 10 % + 8 MB above the second third's), no command
 above the 0.31 MPa limit, the pneumatics watchdog never fired (no gap in the control chain as
-long as ``command_timeout_s``), and at most 1 % of the ``/inductance`` scans lost between the
+long as ``command_timeout_s``), and no ``/inductance`` scan lost between the
 reader and the calibration node (the chain's own count of sequence gaps, ``scans_missed``;
 best-effort sensor QoS). What an external best-effort subscriber (the monitor) lost is reported
 beside it: it measures that subscriber's share of a loaded machine, not the chain. The rates
@@ -38,8 +38,9 @@ SENSE_HZ = float(os.environ.get("SOFTINDUCT_SOAK_SENSE_HZ", "500"))
 # pytest.ini's 300 s per-test timeout would end the soak half-way.
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.soak, pytest.mark.timeout(DURATION_S + 180)]
 SAMPLE_PERIOD_S = 5.0
-#: Scans the control chain may miss (sequence gaps at the calibration node, sensor QoS depth 5).
-CHAIN_LOSS_LIMIT = 0.01
+#: Scans the control chain may miss (sequence gaps at the calibration node): none. With the
+#: sensor-data profile's history of 5 it missed 4 of 266,283; with SCAN_STREAM_QOS (50) 0 of 260,669.
+CHAIN_LOSS_LIMIT = 0.0
 LIMIT_PA = 0.31e6
 VALVE_RATE_HZ = 250.0
 TICK_S = 1.0 / os.sysconf("SC_CLK_TCK")
