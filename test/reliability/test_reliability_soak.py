@@ -93,14 +93,14 @@ def test_ten_minute_closed_loop_soak(processes: ProcessGroup, tmp_path: Path) ->
     chain_loss = chain_missed / max(chain_seen + chain_missed, 1)
     safety = monitor.diagnostics("pneumatics: safety", start_s)
     timeouts = int(safety[-1]["values"]["count_watchdog_timeout"]) - int(safety[0]["values"]["count_watchdog_timeout"])
-    lines = []
+    lines, growth = [], []
     for name, rows in samples.items():
         rss = np.array([r[1] for r in rows])
         third = max(1, len(rss) // 3)
         middle, last = float(np.median(rss[third:2 * third] if len(rss) >= 3 else rss)), float(np.median(rss[-third:]))
         cpu_percent = 100.0 * (rows[-1][2] - rows[0][2]) / max(rows[-1][0] - rows[0][0], 1e-9)
         lines.append(f"{name}: RSS {middle:.1f} -> {last:.1f} MB, CPU {cpu_percent:.0f} %")
-        assert last <= 1.10 * middle + 8.0, (name, rss.tolist())
+        growth.append(last > 1.10 * middle + 8.0)
     deployment = (f"{'composed chain (events executor)' if COMPOSED else 'every node its own process'}, "
                   f"sensing {SENSE_HZ:g} Hz")
     summary = (f"{deployment}; /valve_command {rate_hz:.0f} Hz (nominal {VALVE_RATE_HZ:.0f}), longest gap "
@@ -108,8 +108,11 @@ def test_ten_minute_closed_loop_soak(processes: ProcessGroup, tmp_path: Path) ->
                f"/inductance: calibration missed {chain_missed} of {chain_seen + chain_missed} scans "
                f"({100 * chain_loss:.2f} %), an external best-effort subscriber {lost} of {sent} ({100 * loss:.2f} %)")
     print(f"\nsoak {DURATION_S:.0f} s: {summary}\n" + "\n".join(lines))
+    # Recorded before the checks, so that a failed soak's figures reach docs/reliability.md too.
+    record_figure(f"soak: closed loop for {DURATION_S:.0f} s", "all nodes alive; checked: no RSS growth trend, no "
+                  "command above the limit, no watchdog timeout, no scan lost in the chain",
+                  f"{summary}; " + "; ".join(lines), "soak")
+    assert not any(growth), lines
     assert peak_pa <= LIMIT_PA and finite, summary
     assert timeouts == 0, summary
     assert chain_loss <= CHAIN_LOSS_LIMIT, summary
-    record_figure(f"soak: closed loop for {DURATION_S:.0f} s", "all nodes alive, no RSS growth trend, no command "
-                  "above the limit, no watchdog timeout", f"{summary}; " + "; ".join(lines), "soak")
