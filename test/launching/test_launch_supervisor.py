@@ -21,6 +21,10 @@ from softinduct_ros.launching.supervisor import (
 FAST = ShutdownTimeouts(sigterm_timeout_s=0.3, sigkill_timeout_s=0.3)
 # Stops on SIGINT at once (sleep dies of it, the loop exits with status 0).
 RUNNER = ("sh", "-c", "trap 'exit 0' INT; while :; do sleep 0.05; done")
+# How long a test lets RUNNER start before it is stopped: a SIGINT that arrives between fork and
+# exec is taken by the forking Python's handler and lost (a CI run forked the large test process
+# too slowly for the 0.2-0.3 s these tests used to give).
+START_S = 1.5
 
 
 def _run(specs: list[ProcessSpec], timeouts: ShutdownTimeouts = FAST) -> tuple[LaunchResult, str, str]:
@@ -57,7 +61,7 @@ def test_output_lines_are_prefixed_on_the_matching_stream() -> None:
 
 def test_required_node_ending_stops_the_others() -> None:
     specs = [ProcessSpec("estimator", RUNNER),
-             ProcessSpec("reference", ("sh", "-c", "sleep 0.2"), shutdown_on_exit=True)]
+             ProcessSpec("reference", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)]
     result, _, err = _run(specs, ShutdownTimeouts(5.0, 5.0))
     assert _kinds(result) == {"estimator": ExitKind.STOPPED, "reference": ExitKind.EXITED}
     assert result.exit_code == 0
@@ -76,7 +80,7 @@ def test_failed_node_gives_non_zero_exit_and_is_named() -> None:
 
 def test_child_ignoring_sigint_and_sigterm_is_killed_and_its_group_is_gone() -> None:
     stubborn = ProcessSpec("stubborn", ("sh", "-c", "trap '' INT TERM; while :; do sleep 0.05; done"))
-    ender = ProcessSpec("ender", ("sh", "-c", "exit 0"), shutdown_on_exit=True)
+    ender = ProcessSpec("ender", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)
     result, _, err = _run([stubborn, ender])
     outcome = result.outcomes[0]
     assert outcome.kind is ExitKind.KILLED
@@ -89,7 +93,7 @@ def test_child_ignoring_sigint_and_sigterm_is_killed_and_its_group_is_gone() -> 
 def test_child_ignoring_only_sigint_needs_sigterm() -> None:
     code = "import signal, time\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\nprint('ready', flush=True)\ntime.sleep(30)"
     specs = [ProcessSpec("deaf", (sys.executable, "-S", "-c", code)),
-             ProcessSpec("ender", ("sh", "-c", "sleep 0.3"), shutdown_on_exit=True)]
+             ProcessSpec("ender", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)]
     result, _, _ = _run(specs)
     assert _kinds(result)["deaf"] is ExitKind.TERMINATED
     assert result.outcomes[0].returncode == -15
@@ -109,7 +113,7 @@ def test_leftover_processes_of_an_ended_node_are_killed(tmp_path: Path) -> None:
 def test_shutdown_requested_from_another_thread_stops_cleanly() -> None:
     out, err = io.StringIO(), io.StringIO()
     supervisor = Supervisor([ProcessSpec("runner", RUNNER)], FAST, stdout=out, stderr=err, handle_signals=False)
-    timer = threading.Timer(0.3, supervisor.request_shutdown, ["test is over"])
+    timer = threading.Timer(START_S, supervisor.request_shutdown, ["test is over"])
     timer.start()
     result = supervisor.run()
     timer.join()

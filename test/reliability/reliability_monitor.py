@@ -7,8 +7,7 @@ Lines: ``{"topic": "/pressure_setpoint"|"/valve_command", "t": monotonic_s, "p":
 With ``--inductance`` also, once per second, ``{"topic": "/inductance", "t": ..., "first": seq,
 "last": seq, "received": n}`` over the scans received since the previous line (sensor QoS): one
 JSON line per 1 kHz scan made the monitor itself the slowest subscriber of a soak (it lost a
-third of the scans that the chain received). The monitor spins under EventsExecutor for the same
-reason. ``t`` is ``time.monotonic()``, the same clock as the test process (CLOCK_MONOTONIC is
+third of the scans that the chain received). ``t`` is ``time.monotonic()``, the same clock as the test process (CLOCK_MONOTONIC is
 system-wide).
 """
 
@@ -20,7 +19,6 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.experimental import EventsExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from softinduct_msgs.msg import InductanceArray, PressureArray
@@ -78,10 +76,7 @@ def main() -> None:
         node.create_timer(1.0, scans.flush)
     emit({"topic": "ready", "t": time.monotonic()})
     try:
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.5)
+        rclpy.spin(node)
     except KeyboardInterrupt:
         pass
     rclpy.try_shutdown()
