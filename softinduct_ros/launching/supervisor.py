@@ -154,12 +154,15 @@ def _classify(returncode: int, signals_sent: int) -> ExitKind:
 
 
 def _child_setup(parent_pid: int, defer_sigint: bool) -> Callable[[], None]:
-    """preexec_fn: SIGTERM this child when the launcher dies (Linux), even by SIGKILL; block SIGINT
-    when ``defer_sigint`` (see :class:`ProcessSpec`)."""
+    """preexec_fn: SIGTERM this child when the launcher dies (Linux), even by SIGKILL; SIGINT
+    blocked when ``defer_sigint`` (see :class:`ProcessSpec`), else unblocked; in both cases with
+    its default action. An ignored SIGINT survives exec and a shell cannot trap a signal ignored
+    on entry: a launcher started with SIGINT ignored (a background job of a script, or a test
+    process) would otherwise start children that only SIGTERM stops."""
 
     def setup() -> None:
-        if defer_sigint:
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        signal.signal(signal.SIGINT, signal.SIG_DFL)  # runs after fork: this is the child's main thread
+        signal.pthread_sigmask(signal.SIG_BLOCK if defer_sigint else signal.SIG_UNBLOCK, {signal.SIGINT})
         if _PRCTL is not None:
             _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
             if os.getppid() != parent_pid:

@@ -2,6 +2,7 @@
 
 import io
 import os
+import signal
 import sys
 import threading
 from pathlib import Path
@@ -165,3 +166,15 @@ def test_defer_sigint_holds_a_stop_until_the_child_has_its_handler() -> None:
     result, _, err = _run(specs, ShutdownTimeouts(sigterm_timeout_s=5.0, sigkill_timeout_s=1.0))
     # Without defer_sigint the SIGINT would land in the 0.5 s import sleep: a KeyboardInterrupt traceback.
     assert _kinds(result)["node"] is ExitKind.STOPPED and "Traceback" not in err, err
+
+
+def test_children_stop_on_sigint_even_when_the_launcher_ignores_it() -> None:
+    # A launcher run as a script's background job starts with SIGINT ignored; its children must not be.
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        specs = [ProcessSpec("estimator", RUNNER),
+                 ProcessSpec("reference", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)]
+        result, _, _ = _run(specs, ShutdownTimeouts(5.0, 5.0))
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert _kinds(result) == {"estimator": ExitKind.STOPPED, "reference": ExitKind.EXITED}
