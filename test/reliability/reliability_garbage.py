@@ -19,6 +19,7 @@ from typing import Any
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
@@ -140,10 +141,20 @@ def main() -> None:
         rclpy.spin_once(node, timeout_sec=0.05)
     sent, start = 0, time.monotonic()
     bad = [(pub, variants(builder, value), builder, value) for pub, builder, value in publishers]
+    seen["publish_failures"] = 0
+
+    def publish(pub: Any, msg: Any) -> None:
+        # Fast DDS refused a write once in a fresh-clone run ("cannot publish data"): a failed send
+        # of the sender is counted, not a failure of the node under test.
+        try:
+            pub.publish(msg)
+        except RCLError:
+            seen["publish_failures"] += 1
+
     while time.monotonic() - start < duration_s:
         for pub, messages, builder, value in bad:
-            pub.publish(builder(NAMES, [value, value], "now"))
-            pub.publish(messages[sent % len(messages)])
+            publish(pub, builder(NAMES, [value, value], "now"))
+            publish(pub, messages[sent % len(messages)])
         sent += 1
         rclpy.spin_once(node, timeout_sec=0.0)
     elapsed = time.monotonic() - start
