@@ -22,9 +22,9 @@ from softinduct_ros.launching.supervisor import (
 FAST = ShutdownTimeouts(sigterm_timeout_s=0.3, sigkill_timeout_s=0.3)
 # Stops on SIGINT at once (sleep dies of it, the loop exits with status 0).
 RUNNER = ("sh", "-c", "trap 'exit 0' INT; while :; do sleep 0.05; done")
-# How long a test lets RUNNER start before it is stopped: a SIGINT that arrives between fork and
-# exec is taken by the forking Python's handler and lost (a CI run forked the large test process
-# too slowly for the 0.2-0.3 s these tests used to give).
+# How long a test lets a child start (and install its trap) before it is stopped, with margin
+# for a loaded machine. (Two fresh-clone failures first blamed on this were the ignored SIGINT
+# that test_children_stop_on_sigint_even_when_the_launcher_ignores_it now covers.)
 START_S = 1.5
 
 
