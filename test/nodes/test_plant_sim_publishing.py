@@ -56,7 +56,9 @@ def test_published_values_are_the_bed_trajectory_bitwise(ros_context: Context) -
     params = {spec.name: spec.default for spec in PARAMETERS} | {"model": "continuum"}
     bed = build_bed_from_parameters(params)
     bed.observe()  # the node observes once at start (it samples the instruments' noise)
-    last_ns = max(_stamp_ns(m) for m in received["/sim/ground_truth"])
+    # every topic's newest stamp: the integration thread publishes while the probe stops on ground truth
+    last_ns = max(max(_stamp_ns(m) for topic in TOPICS for m in received[topic]),
+                  max((m.clock.sec * 10**9 + m.clock.nanosec for m in received["/clock"]), default=0))
     reference = {}
     while not reference or max(reference) < last_ns:
         obs = bed.step(np.zeros(2), 1e-3)  # no /valve_command: vented
