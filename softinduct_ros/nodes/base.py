@@ -8,6 +8,9 @@ from typing import Any
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
 
 from softinduct_ros.control.freshness import FreshnessConfig, StampGate, StampVerdict, stamp_age_s
 from softinduct_ros.nodes.diagnostics import (
@@ -16,6 +19,7 @@ from softinduct_ros.nodes.diagnostics import (
     make_array,
     make_status,
 )
+from softinduct_ros.nodes.intra_process import LocalPublisher, LocalSubscription, bus_for
 from softinduct_ros.nodes.parameters import Consistency, ParameterSpec, ParameterTable
 from softinduct_ros.nodes.runtime import StopRequest
 
@@ -41,6 +45,9 @@ class SoftinductNode(Node):
     hardware in a safe state before the context goes away. A node that declares
     :data:`STAMP_PARAMETERS` judges input stamps with :meth:`admit_stamp` and reports the
     rejections with :meth:`stamp_status`; without them every stamp is admitted.
+
+    On a context with a :class:`~softinduct_ros.nodes.intra_process.LocalBus` (the composed
+    executable), its publishers and subscriptions deliver in-process without DDS where they can.
     """
 
     def __init__(
@@ -51,10 +58,49 @@ class SoftinductNode(Node):
         **node_kwargs: Any,
     ) -> None:
         super().__init__(node_name, **node_kwargs)
+        self._local_bus = bus_for(self.context)
         self.stop_request: StopRequest | None = None
         self.params = ParameterTable(self, specs, consistency, on_change=self._parameters_changed)
         self._stamp_gate = StampGate(self._freshness())
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+
+    def create_publisher(self, msg_type: Any, topic: str, qos_profile: QoSProfile | int,
+                         **kwargs: Any) -> Publisher | LocalPublisher:
+        """rclpy's publisher, wrapped for in-process delivery when the context has a bus."""
+        publisher = super().create_publisher(msg_type, topic, qos_profile, **kwargs)
+        bus = getattr(self, "_local_bus", None)  # rclpy's own publishers are made before it is set
+        return publisher if bus is None else bus.advertise(self, publisher, msg_type)
+
+    def create_subscription(self, msg_type: Any, topic: str, callback: Any, qos_profile: QoSProfile | int,
+                            **kwargs: Any) -> Subscription | LocalSubscription:
+        """rclpy's subscription, or an in-process one on a bus topic that has an in-process publisher."""
+        bus = getattr(self, "_local_bus", None)
+        if bus is None or kwargs.get("raw", False):
+            return super().create_subscription(msg_type, topic, callback, qos_profile, **kwargs)
+        qos = qos_profile if isinstance(qos_profile, QoSProfile) else QoSProfile(depth=qos_profile)
+        return bus.subscribe(self, msg_type, self.resolve_topic_name(topic), callback, qos,
+                             lambda: super(SoftinductNode, self).create_subscription(
+                                 msg_type, topic, callback, qos_profile, **kwargs))
+
+    def destroy_subscription(self, subscription: Subscription | LocalSubscription) -> bool:
+        """Destroy a DDS subscription or stop an in-process one."""
+        if isinstance(subscription, LocalSubscription):
+            assert self._local_bus is not None
+            self._local_bus.unsubscribe(subscription)
+            return True
+        return super().destroy_subscription(subscription)
+
+    def destroy_publisher(self, publisher: Publisher | LocalPublisher) -> bool:
+        """Destroy the publisher (the DDS one inside a wrapped publisher)."""
+        if isinstance(publisher, LocalPublisher):
+            publisher = publisher.dds
+        return super().destroy_publisher(publisher)
+
+    def destroy_node(self) -> None:
+        """Leave the bus (no more in-process deliveries to this node), then destroy the node."""
+        if getattr(self, "_local_bus", None) is not None:
+            self._local_bus.forget_node(self)
+        super().destroy_node()
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Apply accepted runtime parameter updates (default: nothing to do)."""

@@ -9,8 +9,13 @@ this executable runs a chosen set of nodes together::
 
 Parameters: with several nodes in one process, give parameter files keyed by node name (each
 node reads its own section); a ``-p name:=value`` override would apply to every node.
-Messages between the composed nodes still go through the middleware (intra-process
-communication is not used by rclpy), so other processes see every topic as usual.
+Messages between the composed nodes are delivered in-process (``--intra-process``, default
+``auto``: on with the single-threaded executors; :mod:`softinduct_ros.nodes.intra_process`):
+no serialisation and no executor dispatch per hop, and a topic is written to DDS only while a
+subscriber in another process (recorder, plant, ``ros2 topic echo``) is matched, so other
+processes still see every topic. A composed node hears a topic that another composed node
+publishes from that node only (a set-point injected from outside does not reach it); use
+``--intra-process off`` for the plain DDS behaviour.
 
 Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
 choice: one C++ event queue instead of rebuilding a wait set per callback), ``single``
@@ -26,13 +31,15 @@ import enum
 import importlib
 import sys
 from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 
 from softinduct_ros.nodes.runtime import NodeFactory, run_nodes
 
-__all__ = ["NODE_CLASSES", "ExecutorKind", "executor_factory", "main", "node_factories", "parse_arguments"]
+__all__ = ["NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory", "main", "node_factories",
+           "parse_arguments"]
 
 #: Composable nodes: name -> (module, class). The name is the node's default name.
 NODE_CLASSES: dict[str, tuple[str, str]] = {
@@ -82,31 +89,47 @@ def node_factories(names: Sequence[str]) -> list[NodeFactory]:
     return factories
 
 
-def parse_arguments(argv: Sequence[str]) -> tuple[list[str], ExecutorKind]:
-    """The node names and executor from the arguments before ``--ros-args``."""
+class ComposedArguments(NamedTuple):
+    """What the composed executable was asked to run."""
+
+    names: list[str]
+    executor: ExecutorKind
+    intra_process: bool
+
+
+def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
+    """The node names, executor and in-process delivery choice from the arguments before ``--ros-args``."""
     own = list(argv)
     if "--ros-args" in own:
         own = own[: own.index("--ros-args")]
     parser = argparse.ArgumentParser(prog="composed", description=__doc__.splitlines()[0])
     parser.add_argument("--nodes", required=True, help=f"comma-separated, from: {', '.join(NODE_CLASSES)}")
     parser.add_argument("--executor", default=ExecutorKind.EVENTS.value, choices=[k.value for k in ExecutorKind])
+    parser.add_argument("--intra-process", default="auto", choices=["auto", "on", "off"],
+                        help="deliver between the composed nodes in-process (auto: unless --executor multi)")
     parsed = parser.parse_args(own)
     names = [name.strip() for name in parsed.nodes.split(",") if name.strip()]
     if not names:
         parser.error("--nodes: give at least one node")
-    return names, ExecutorKind(parsed.executor)
+    kind = ExecutorKind(parsed.executor)
+    if parsed.intra_process == "on" and kind is ExecutorKind.MULTI:
+        parser.error("--intra-process on needs a single-threaded executor (--executor events or single): "
+                     "in-process callbacks run on the thread that spins")
+    intra = parsed.intra_process == "on" or (parsed.intra_process == "auto" and kind is not ExecutorKind.MULTI)
+    return ComposedArguments(names, kind, intra)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Console-script entry point: ``composed --nodes a,b [--executor events] [--ros-args ...]``."""
+    """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto] [--ros-args ...]``."""
     args = list(sys.argv[1:] if argv is None else argv)
-    names, kind = parse_arguments(args)
+    parsed = parse_arguments(args)
     try:
-        factories = node_factories(names)
+        factories = node_factories(parsed.names)
     except ValueError as err:
         print(f"ERROR: {err}", file=sys.stderr)
         sys.exit(2)
-    sys.exit(run_nodes(factories, [sys.argv[0], *args], executor_factory(kind)))
+    sys.exit(run_nodes(factories, [sys.argv[0], *args], executor_factory(parsed.executor),
+                       local_bus=parsed.intra_process))
 
 
 if __name__ == "__main__":

@@ -18,9 +18,9 @@ subscription, parameter services and diagnostics; publishing from the thread is 
 
 Per-scan work in the thread is kept to what changes: the stamp is read from the clock's handle
 (the same rcl call as ``Clock.now()``, without building an ``rclpy.time.Time``), and one
-``InductanceArray`` is reused, with only stamp, values and sequence assigned per scan (rclpy
-converts the message when ``publish`` returns, so reuse is safe; names and frame_id are set
-once, frame_id again when the parameter changes).
+``InductanceArray`` is new per scan (in the composed executable an in-process subscriber
+receives the message object itself, so a published message is never modified), with the
+channel names list shared.
 """
 
 from __future__ import annotations
@@ -170,8 +170,6 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._reader = ResilientReader(Ldc1614(bus, self._config), retry_max_s=self.params["retry_max_s"])
         self._pub = self.create_publisher(InductanceArray, "inductance", qos_profile_sensor_data)
         self._clock_handle = self.get_clock().handle
-        self._msg = InductanceArray(channel_names=self._names)
-        self._msg.header.frame_id = self.params["frame_id"]
         self._sequence = 0
         self._published_in_window = 0
         self._window_start_ns = self.get_clock().now().nanoseconds
@@ -207,11 +205,9 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._emulator.set_inductances([v if math.isfinite(v) else math.nan for v in given])
 
     def on_parameters_changed(self, names: set[str]) -> None:
-        """Apply runtime changes of ``sim_inductance_h`` to the emulated coils and of ``frame_id``."""
+        """Apply runtime changes of ``sim_inductance_h`` to the emulated coils (``frame_id`` is read per scan)."""
         if "sim_inductance_h" in names and self._emulator is not None:
             self._apply_sim_constants()
-        if "frame_id" in names:
-            self._msg.header.frame_id = self.params["frame_id"]
 
     def _on_coil_inductance(self, msg: InductanceArray) -> None:
         assert self._emulator is not None
@@ -233,10 +229,12 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._pub.publish(self._message(scan, stamp_ns))
 
     def _message(self, scan: Scan, stamp_ns: int) -> InductanceArray:
-        """The reused message filled with ``scan``, stamped ``stamp_ns`` (node clock, ns)."""
-        msg = self._msg
-        stamp = msg.header.stamp
-        stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        """A new message of ``scan``, stamped ``stamp_ns`` (node clock, ns)."""
+        msg = InductanceArray()
+        header = msg.header
+        header.stamp.sec, header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        header.frame_id = self.params["frame_id"]
+        msg.channel_names = self._names
         msg.data_codes = scan.code_values
         msg.frequency_hz = scan.frequency_values_hz
         msg.inductance_h = scan.inductance_values_h

@@ -18,8 +18,9 @@ Integration runs in its own thread that sleeps until each tick deadline (period
 1 kHz the default executor's per-callback cost (DESIGN.md §4) was about a third of the node's CPU.
 The executor keeps ``/valve_command`` (handed over as one ``(command, wall time)`` tuple), the
 parameter services and ``/diagnostics``; a lock keeps load changes and the report's counters
-between ticks. Publishing reuses one message per topic with one shared stamp object, assigning
-only the values that change (rclpy converts a message within ``publish``).
+between ticks. Every tick publishes new messages (in the composed executable an in-process
+subscriber receives the message object itself, so a published message is never modified);
+the constant fields are built once and shared.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from builtin_interfaces.msg import Time
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureArray
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
@@ -141,8 +143,7 @@ class PlantSimNode(SoftinductNode):
         }
         self._clock_pub = self.create_publisher(Clock, "/clock", 10) if self.params["publish_clock"] else None
         self._clock_handle = self.get_clock().handle
-        self._stamp = Time()
-        self._messages = self._reused_messages()
+        self._constants = self._constant_fields()
         self.create_subscription(PressureArray, "/valve_command", self._on_command, qos_profile_sensor_data)
         self._wall_start_s = time.monotonic()
         self._sim_start_s = self.bed.time_s
@@ -155,20 +156,11 @@ class PlantSimNode(SoftinductNode):
         self.create_timer(1.0, self._report)
         self._thread.start()
 
-    def _reused_messages(self) -> tuple[InductanceArray, PressureArray, JointState, ActuatorLengthArray, Clock]:
-        """One message per topic with the constant fields set; every header shares ``self._stamp``."""
+    def _constant_fields(self) -> dict[str, list]:
+        """The fields every published message repeats (shared, never modified)."""
         n = len(self._names)
-        messages = (
-            InductanceArray(channel_names=list(self.bed.channel_names), data_codes=[0] * n,
-                            frequency_hz=[math.nan] * n, error_flags=[0] * n),
-            PressureArray(names=self._names),
-            JointState(name=list(self._observation.truth_names)),
-            ActuatorLengthArray(names=self._names, velocity_m_per_s=[math.nan] * n, valid=[True] * n),
-        )
-        for msg in messages:
-            msg.header.stamp = self._stamp
-            msg.header.frame_id = "sim"
-        return (*messages, Clock(clock=self._stamp))
+        return {"channel_names": list(self.bed.channel_names), "zeros": [0] * n, "nans": [math.nan] * n,
+                "valid": [True] * n}
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Apply runtime load changes (between two ticks)."""
@@ -231,33 +223,32 @@ class PlantSimNode(SoftinductNode):
                 self._publish(self._observation)
                 self._next_publish_s += self._publish_period_s
 
-    def _set_stamp(self, sim_time_s: float) -> None:
-        """Set the shared header stamp: simulated time with ``/clock``, else the node clock."""
+    def _stamp(self, sim_time_s: float) -> Time:
+        """The header stamp: simulated time with ``/clock``, else the node clock."""
         if self._clock_pub is None:
             with self._clock_handle:
                 nanoseconds = self._clock_handle.get_now().nanoseconds
         else:
             nanoseconds = round(sim_time_s * 1e9)
-        self._stamp.sec, self._stamp.nanosec = divmod(nanoseconds, 10**9)
+        sec, nanosec = divmod(nanoseconds, 10**9)
+        return Time(sec=sec, nanosec=nanosec)
 
     def _publish(self, obs: Observation) -> None:
-        self._set_stamp(obs.time_s)
-        inductance, pressures, truth, lengths, clock = self._messages
-        inductance.inductance_h = _floats(obs.coil_inductance_h)
-        inductance.sequence = self._stats["steps"] % 2**32
-        pressures.pressure_pa = _floats(obs.pressure_pa)
-        if list(obs.truth_names) != truth.name:
-            truth.name = list(obs.truth_names)
-        truth.position = _floats(obs.truth_position)
-        truth.velocity = _floats(obs.truth_velocity)
-        lengths.length_m = _floats(obs.actuator_length_m)
+        stamp, const = self._stamp(obs.time_s), self._constants
         pubs = self._pubs
-        pubs["inductance"].publish(inductance)
-        pubs["pressures"].publish(pressures)
-        pubs["truth"].publish(truth)
-        pubs["lengths"].publish(lengths)
+        pubs["inductance"].publish(InductanceArray(
+            header=Header(stamp=stamp, frame_id="sim"), channel_names=const["channel_names"],
+            data_codes=const["zeros"], frequency_hz=const["nans"], error_flags=const["zeros"],
+            inductance_h=_floats(obs.coil_inductance_h), sequence=self._stats["steps"] % 2**32))
+        pubs["pressures"].publish(PressureArray(header=Header(stamp=stamp, frame_id="sim"), names=self._names,
+                                                pressure_pa=_floats(obs.pressure_pa)))
+        pubs["truth"].publish(JointState(header=Header(stamp=stamp, frame_id="sim"), name=list(obs.truth_names),
+                                         position=_floats(obs.truth_position), velocity=_floats(obs.truth_velocity)))
+        pubs["lengths"].publish(ActuatorLengthArray(
+            header=Header(stamp=stamp, frame_id="sim"), names=self._names, length_m=_floats(obs.actuator_length_m),
+            velocity_m_per_s=const["nans"], valid=const["valid"]))
         if self._clock_pub is not None:
-            self._clock_pub.publish(clock)
+            self._clock_pub.publish(Clock(clock=stamp))
 
     def _report(self) -> None:
         with self._lock:

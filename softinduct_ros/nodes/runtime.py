@@ -27,6 +27,7 @@ except ImportError:  # pragma: no cover - other rclpy builds
     RCLError = RuntimeError
 
 from softinduct_ros.errors import SoftinductError
+from softinduct_ros.nodes.intra_process import enable_local_bus
 from softinduct_ros.nodes.parameters import UnknownParameterError
 from softinduct_ros.paramfile import read_node_parameters
 
@@ -113,6 +114,7 @@ def run_nodes(
     factories: Sequence[NodeFactory],
     args: Sequence[str] | None = None,
     executor_factory: Callable[[], Executor] = SingleThreadedExecutor,
+    local_bus: bool = False,
 ) -> int:
     """Create the nodes, spin them until SIGINT/SIGTERM or a stop request, close them cleanly.
 
@@ -121,7 +123,9 @@ def run_nodes(
             (see :class:`~softinduct_ros.nodes.base.SoftinductNode`) gets the runtime's
             :class:`StopRequest`, so it can end the process itself (e.g. a finished sequence).
         args: command line (default ``sys.argv``), honouring ``--ros-args``.
-        executor_factory: the executor to spin the nodes with.
+        executor_factory: the executor to spin the nodes with (single-threaded with ``local_bus``).
+        local_bus: deliver messages between these nodes in-process
+            (:mod:`softinduct_ros.nodes.intra_process`) instead of through DDS.
 
     Returns:
         The process exit status: 0 on a clean stop, 2 when rcl refused the command line (a
@@ -136,6 +140,7 @@ def run_nodes(
         print(f"ERROR: {_init_error(err)}", file=sys.stderr)
         return 2
     _install_signal_handlers(stop)
+    bus = enable_local_bus(rclpy.get_default_context()) if local_bus else None
     nodes: list[Node] = []
     try:
         for factory in factories:
@@ -146,6 +151,8 @@ def run_nodes(
         executor = executor_factory()
         for node in nodes:
             executor.add_node(node)
+        if bus is not None:
+            bus.bind(executor)
         while not stop.requested and rclpy.ok():
             executor.spin_once(timeout_sec=_WAIT_PERIOD_S)
     except SoftinductError as err:

@@ -21,13 +21,27 @@ from softinduct_ros.nodes.ldc1614_reader import Ldc1614ReaderNode
 
 
 def test_arguments_before_ros_args_choose_nodes_and_executor() -> None:
-    names, kind = parse_arguments(["--nodes", "ldc1614_reader,calibration", "--executor", "single",
-                                   "--ros-args", "--params-file", "x.yaml"])
-    assert names == ["ldc1614_reader", "calibration"] and kind is ExecutorKind.SINGLE
+    names, kind, intra = parse_arguments(["--nodes", "ldc1614_reader,calibration", "--executor", "single",
+                                          "--ros-args", "--params-file", "x.yaml", "--intra-process", "off"])
+    assert names == ["ldc1614_reader", "calibration"] and kind is ExecutorKind.SINGLE and intra
 
 
 def test_events_is_the_default_executor() -> None:
-    assert parse_arguments(["--nodes", "calibration"])[1] is ExecutorKind.EVENTS
+    assert parse_arguments(["--nodes", "calibration"]).executor is ExecutorKind.EVENTS
+
+
+@pytest.mark.parametrize(("choice", "executor", "expected"), [
+    ("auto", "events", True), ("auto", "single", True), ("auto", "multi", False), ("off", "events", False),
+    ("on", "single", True)])
+def test_in_process_delivery_follows_the_choice_and_the_executor(choice: str, executor: str, expected: bool) -> None:
+    parsed = parse_arguments(["--nodes", "calibration", "--executor", executor, "--intra-process", choice])
+    assert parsed.intra_process is expected
+
+
+def test_in_process_delivery_is_refused_with_the_multi_threaded_executor(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        parse_arguments(["--nodes", "calibration", "--executor", "multi", "--intra-process", "on"])
+    assert "needs a single-threaded executor" in capsys.readouterr().err
 
 
 def test_factories_are_the_node_classes_in_order() -> None:

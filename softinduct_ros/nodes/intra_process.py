@@ -1,0 +1,237 @@
+"""In-process delivery between the nodes of one composed process.
+
+rclpy has no intra-process communication: a message between two nodes of one process is
+serialised, handed to DDS, taken back and deserialised, and every hop costs an executor
+dispatch. At 1 kHz that is most of the composed chain's time (docs/performance.md). A
+:class:`LocalBus` attached to the process's context short-cuts those hops, in the spirit of
+rclcpp's intra-process manager:
+
+- A publisher created by a :class:`~softinduct_ros.nodes.base.SoftinductNode` on a bus
+  context is a :class:`LocalPublisher`. ``publish`` hands the message object itself to the
+  process's own subscribers of that topic, and writes it to DDS only when a subscriber outside
+  the process is matched (a recorder, a plant in another process, ``ros2 topic echo``).
+- A subscription (not raw, volatile durability) to a topic that an in-process publisher of the
+  same type serves is a :class:`LocalSubscription` and has no DDS reader: its node hears that
+  topic from the in-process publishers only. A subscription made before its publisher exists
+  starts on DDS and moves to the bus when the publisher appears.
+- Delivery: a publish on the thread that spins the executor calls the subscriber's callback at
+  once (the chain calibration -> estimator -> controller -> pneumatics runs in one callback);
+  a publish from any other thread (the reader's acquisition thread, the plant's integration
+  thread) queues the message (keep-last, the subscription's QoS depth) and schedules one drain
+  on the executor with ``create_task``, so callbacks still run only on the executor thread.
+  A callback that publishes to its own topic is queued too (no recursion).
+
+Ownership: a published message belongs to its subscribers; a publisher must not modify it
+afterwards (build a new message per publish). Only single-threaded executors
+(``SingleThreadedExecutor``, ``EventsExecutor``) may be bound; QoS between in-process nodes is
+not negotiated (every in-process subscriber receives every message, in order).
+"""
+
+from __future__ import annotations
+
+import threading
+import weakref
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from rclpy.context import Context
+from rclpy.executors import Executor
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
+from rclpy.serialization import deserialize_message
+from rclpy.subscription import Subscription
+
+__all__ = ["LocalBus", "LocalPublisher", "LocalSubscription", "bus_for", "enable_local_bus"]
+
+#: Queue length of a subscription whose QoS keeps all messages (history KEEP_ALL).
+_KEEP_ALL_DEPTH = 1000
+
+_BUSES: weakref.WeakKeyDictionary[Context, LocalBus] = weakref.WeakKeyDictionary()
+
+
+def enable_local_bus(context: Context) -> LocalBus:
+    """The bus of ``context``, created on first use; nodes made afterwards on it use it."""
+    bus = _BUSES.get(context)
+    if bus is None:
+        bus = _BUSES[context] = LocalBus()
+    return bus
+
+
+def bus_for(context: Context) -> LocalBus | None:
+    """The bus attached to ``context``, or None (plain DDS for every topic)."""
+    return _BUSES.get(context)
+
+
+def _depth(qos: QoSProfile) -> int:
+    return _KEEP_ALL_DEPTH if qos.history is HistoryPolicy.KEEP_ALL else max(1, qos.depth)
+
+
+class LocalSubscription:
+    """An in-process subscriber: its callback, queue for cross-thread messages, and counters."""
+
+    def __init__(self, bus: LocalBus, node: Node, msg_type: type, topic: str,
+                 callback: Callable[[Any], None], depth: int) -> None:
+        self.node, self.msg_type, self.topic_name, self.callback = node, msg_type, topic, callback
+        self._bus = bus
+        self._queue: deque[Any] = deque(maxlen=depth)
+        self._lock = threading.Lock()
+        self._drain_scheduled = False
+        self._running = False
+        self.delivered = 0
+        self.dropped = 0
+
+    def deliver(self, msg: Any, on_executor_thread: bool) -> None:
+        """Call the callback now (executor thread, not re-entrant) or queue and schedule a drain."""
+        if on_executor_thread and not self._running:
+            self._call(msg)
+            return
+        with self._lock:
+            if len(self._queue) == self._queue.maxlen:
+                self.dropped += 1
+            self._queue.append(msg)
+            if self._drain_scheduled:
+                return
+            self._drain_scheduled = True
+        self._bus.schedule(self.drain)
+
+    def drain(self) -> None:
+        """Deliver every queued message (runs on the executor thread)."""
+        while True:
+            with self._lock:
+                if not self._queue:
+                    self._drain_scheduled = False
+                    return
+                msg = self._queue.popleft()
+            self._call(msg)
+
+    def _call(self, msg: Any) -> None:
+        self._running = True
+        try:
+            self.callback(msg)
+        finally:
+            self._running = False
+        self.delivered += 1
+
+
+class LocalPublisher:
+    """Wraps an rclpy publisher: in-process subscribers first, DDS when someone outside listens."""
+
+    def __init__(self, bus: LocalBus, publisher: Publisher, msg_type: type) -> None:
+        self.dds = publisher
+        self._bus = bus
+        self._msg_type = msg_type
+        self._topic = bus.topic(publisher.topic_name)
+
+    def publish(self, msg: Any) -> None:
+        """Deliver ``msg`` (which the caller must not modify afterwards) to every subscriber.
+
+        Serialised bytes (the player's) go to DDS as they are and are deserialised for the
+        in-process subscribers."""
+        if self.dds.get_subscription_count():
+            self.dds.publish(msg)
+        subscribers = self._topic.subscribers
+        if not subscribers:
+            return
+        if isinstance(msg, bytes):
+            msg = deserialize_message(msg, self._msg_type)
+        on_executor_thread = threading.get_ident() == self._bus.executor_thread
+        for subscriber in subscribers:
+            subscriber.deliver(msg, on_executor_thread)
+
+    def get_subscription_count(self) -> int:
+        """Matched DDS subscriptions plus in-process ones."""
+        return self.dds.get_subscription_count() + len(self._topic.subscribers)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.dds, name)
+
+
+@dataclass
+class _Topic:
+    """What the bus knows of one fully qualified topic name."""
+
+    publisher_types: list[type] = field(default_factory=list)
+    subscribers: tuple[LocalSubscription, ...] = ()
+    #: DDS subscriptions made before an in-process publisher appeared: (node, msg_type, callback, qos, handle).
+    waiting: list[tuple[Node, type, Callable[[Any], None], QoSProfile, Subscription]] = field(default_factory=list)
+
+
+class LocalBus:
+    """The in-process topic table of one context (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self._topics: dict[str, _Topic] = {}
+        self._lock = threading.Lock()
+        self._executor: Executor | None = None
+        self._pending: list[Callable[[], None]] = []
+        self.executor_thread: int | None = None
+
+    def topic(self, name: str) -> _Topic:
+        """The entry of the fully qualified topic ``name``."""
+        with self._lock:
+            return self._topics.setdefault(name, _Topic())
+
+    def bind(self, executor: Executor) -> None:
+        """Deliver through ``executor``, spun by the calling thread (call before spinning)."""
+        with self._lock:
+            self._executor, self.executor_thread = executor, threading.get_ident()
+            pending, self._pending = self._pending, []
+        for drain in pending:
+            executor.create_task(drain)
+
+    def schedule(self, drain: Callable[[], None]) -> None:
+        """Run ``drain`` on the executor thread (queued until :meth:`bind`)."""
+        with self._lock:
+            executor = self._executor
+            if executor is None:
+                self._pending.append(drain)
+                return
+        executor.create_task(drain)
+
+    def advertise(self, node: Node, publisher: Publisher, msg_type: type) -> LocalPublisher:
+        """Wrap ``publisher``; DDS subscriptions already waiting for this topic move to the bus."""
+        entry = self.topic(publisher.topic_name)
+        entry.publisher_types.append(msg_type)
+        for waiting in [w for w in entry.waiting if w[1] is msg_type]:
+            entry.waiting.remove(waiting)
+            owner, kind, callback, qos, handle = waiting
+            owner.destroy_subscription(handle)
+            self._add_subscriber(entry, LocalSubscription(self, owner, kind, publisher.topic_name, callback,
+                                                          _depth(qos)))
+        return LocalPublisher(self, publisher, msg_type)
+
+    def subscribe(self, node: Node, msg_type: type, topic: str, callback: Callable[[Any], None],
+                  qos: QoSProfile, make_dds: Callable[[], Subscription]) -> LocalSubscription | Subscription:
+        """An in-process subscriber when an in-process publisher of ``msg_type`` serves ``topic``
+        (fully qualified); else the DDS subscription ``make_dds()`` (moved to the bus later if a
+        publisher appears), or always DDS for a transient-local subscription."""
+        entry = self.topic(topic)
+        if qos.durability is DurabilityPolicy.TRANSIENT_LOCAL:
+            return make_dds()
+        if msg_type in entry.publisher_types:
+            local = LocalSubscription(self, node, msg_type, topic, callback, _depth(qos))
+            self._add_subscriber(entry, local)
+            return local
+        handle = make_dds()
+        entry.waiting.append((node, msg_type, callback, qos, handle))
+        return handle
+
+    def unsubscribe(self, subscription: LocalSubscription) -> None:
+        """Stop delivering to ``subscription``."""
+        entry = self.topic(subscription.topic_name)
+        with self._lock:
+            entry.subscribers = tuple(s for s in entry.subscribers if s is not subscription)
+
+    def forget_node(self, node: Node) -> None:
+        """Drop every subscriber and waiting subscription of ``node`` (it is being destroyed)."""
+        with self._lock:
+            for entry in self._topics.values():
+                entry.subscribers = tuple(s for s in entry.subscribers if s.node is not node)
+                entry.waiting = [w for w in entry.waiting if w[0] is not node]
+
+    def _add_subscriber(self, entry: _Topic, subscriber: LocalSubscription) -> None:
+        with self._lock:
+            entry.subscribers = (*entry.subscribers, subscriber)
