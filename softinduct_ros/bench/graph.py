@@ -96,6 +96,8 @@ class GraphConfig:
         duration_s: measurement window, s.
         warmup_s: time after the first valve command before the window opens, s.
         recorder: include the recorder node.
+        intra_process: composed groups deliver between their nodes in-process (``--intra-process
+            auto``; off: through DDS, the baseline).
     """
 
     deployment: Deployment = Deployment.COMPOSED
@@ -107,6 +109,7 @@ class GraphConfig:
     duration_s: float = 60.0
     warmup_s: float = 2.0
     recorder: bool = True
+    intra_process: bool = True
     label: str = field(default="", compare=False)
 
     @property
@@ -117,6 +120,8 @@ class GraphConfig:
         control = "per estimate" if self.control_rate_hz == 0 else f"{self.control_rate_hz:g} Hz"
         valve = f"{self.valve_rate_hz:g} Hz" + (" + on set-point" if self.publish_on_setpoint else "")
         executor = "" if self.deployment is Deployment.PER_PROCESS else f"/{self.executor}"
+        if self.deployment is Deployment.COMPOSED and not self.intra_process:
+            executor += " via DDS"
         return (f"{self.deployment.value}{executor}, sense {self.sense_rate_hz:g} Hz, control {control}, "
                 f"valves {valve}")
 
@@ -153,7 +158,7 @@ def _command(group: Sequence[str], config: GraphConfig, params_file: Path) -> li
     if config.deployment is Deployment.PER_PROCESS or alone or list(group) == ["recorder"]:
         return [sys.executable, "-m", f"softinduct_ros.nodes.{group[0]}", *ros_args]
     return [sys.executable, "-m", "softinduct_ros.nodes.composed", "--nodes", ",".join(group),
-            "--executor", config.executor, *ros_args]
+            "--executor", config.executor, "--intra-process", "auto" if config.intra_process else "off", *ros_args]
 
 
 def ros_environment() -> dict[str, str]:

@@ -72,6 +72,7 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     configs = {
         "composed_events": base,
         "composed_single": replace(base, executor="single"),
+        "composed_events_dds": replace(base, intra_process=False),  # baseline: no in-process delivery
         "per_process": replace(base, deployment=Deployment.PER_PROCESS),
         "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
         "per_process_250hz_on_setpoint": seed,
@@ -90,7 +91,8 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     return configs
 
 
-_BEST_CANDIDATES = ("composed_events", "composed_single", "composed_multi", "per_process", "per_process_events")
+_BEST_CANDIDATES = ("composed_events", "composed_single", "composed_events_dds", "composed_multi", "per_process",
+                    "per_process_events")
 _LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz")
 
 
@@ -148,6 +150,20 @@ def _executor_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     return figures
 
 
+def _intra_process_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """In-process delivery vs the same composed chain through DDS (same run)."""
+    on, off = runs.get("composed_events"), runs.get("composed_events_dds")
+    if on is None or off is None:
+        return []
+    baseline = "composed/events through DDS (same run)"
+    return [figure("in-process delivery: composed e2e p99", on["e2e_latency_ms"]["p99"], "ms", on["config"],
+                   off["e2e_latency_ms"]["p99"], baseline),
+            figure("in-process delivery: composed scan rate", on["scan_rate_hz"], "Hz", on["config"],
+                   off["scan_rate_hz"], baseline),
+            figure("in-process delivery: graph CPU", on["graph_cpu_cores"], "cores", on["config"],
+                   off["graph_cpu_cores"], baseline)]
+
+
 def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Every graph configuration; returns the runs by key and their figures."""
     runs: dict[str, dict[str, Any]] = {}
@@ -156,7 +172,7 @@ def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, A
         print(f"graph: {key} ({config.name}), load average {load_average()[0]:.2f}", flush=True)
         runs[key] = graph.run_graph(config, workdir / key)
         figures += _graph_figures(key, runs[key])
-    return runs, figures + _executor_figures(runs)
+    return runs, figures + _executor_figures(runs) + _intra_process_figures(runs)
 
 
 def best_run(runs: dict[str, dict[str, Any]], keys: Sequence[str] = _BEST_CANDIDATES) -> str | None:
