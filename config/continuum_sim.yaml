@@ -13,7 +13,7 @@ ldc1614_reader:
     channel_names: [muscle_1, muscle_2]      # = plant_sim's actuator names
     sample_rate_hz: 250.0           # §5.3.4: 250 Hz loop [Hz]
     tank_capacitance_f: [3.9e-10, 3.9e-10]   # Smart Braid tanks, 390 pF (Ch IV) [F]
-    inductance_min_h: [3.0e-6, 3.0e-6]       # simulated braids: 3.1-4.0 uH over the calibration sweep [H]
+    inductance_min_h: [2.0e-6, 2.0e-6]       # simulated braids: 2.5-3.6 uH over the calibration sweep [H]
     inductance_max_h: [8.0e-6, 8.0e-6]       # [H]
 joint_estimator:
   ros__parameters:

@@ -10,7 +10,9 @@ ldc1614_reader:
   ros__parameters:
     backend: sim                    # fed by plant_sim's /sim/coil_inductance
     sample_rate_hz: 1000.0          # the seed sensed at 1 kHz [Hz]
-    inductance_min_h: [3.0e-6, 3.0e-6]   # simulated braids: 3.5-6.9 uH over the stroke [H]
+    # simulated braids (seed's c = 0 convention, sim/muscle.py): 3.05-6.88 uH over the 290-232.5 mm
+    # stroke, 2.6-7.7 uH over the calibration sweep (config/experiments/revolute.yaml) [H]
+    inductance_min_h: [2.0e-6, 2.0e-6]
     inductance_max_h: [8.0e-6, 8.0e-6]
 joint_estimator:
   ros__parameters:

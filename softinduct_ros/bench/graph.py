@@ -2,13 +2,18 @@
 
 One run starts the simulated revolute graph of ``launch/revolute_sim.launch.yaml`` (plant_sim,
 ldc1614_reader, calibration, joint_estimator, controller, pneumatics, reference, recorder) as
-real processes in their own DDS domain, plus :mod:`softinduct_ros.nodes.timing_probe`, which
-records the arrival time and header stamp of every message on the chain's topics. Derived
-messages keep the scan's stamp, so:
+real processes in their own DDS domain. An observer gives the arrival time and header stamp of
+every message on the chain's topics (:class:`Observer`): the graph's own recorder (its log time
+is the time its callback ran; the default, since a recording graph has it anyway) or, in
+addition, :mod:`softinduct_ros.nodes.timing_probe`. An extra subscriber in another process is
+not free: every DDS write to another process costs the publisher 50-100 us of wall time on this
+machine with the GIL held (docs/performance.md), so the probe adds that per chain topic.
+Derived messages keep the scan's stamp, so:
 
-- end-to-end latency = arrival of ``/valve_command`` at the probe - its stamp (scan acquisition):
-  5 middleware hops (reader -> calibration -> joint_estimator -> controller -> pneumatics ->
-  probe); the ``/inductance`` arrival - stamp in the same run is the one-hop floor;
+- end-to-end latency = arrival of ``/valve_command`` at the observer - its stamp (scan
+  acquisition): 5 middleware hops (reader -> calibration -> joint_estimator -> controller ->
+  pneumatics -> observer); the ``/inductance`` arrival - stamp in the same run is the one-hop
+  floor (in-process delivery skips the hops between the composed nodes);
 - loss per one-to-one hop = stamps of the upstream topic never seen downstream (the controller
   at a fixed rate samples the estimates: that hop is not one-to-one and is not counted), plus
   gaps in ``/inductance.sequence``;
@@ -44,6 +49,8 @@ __all__ = [
     "CHAIN",
     "Deployment",
     "GraphConfig",
+    "Observer",
+    "bag_records",
     "bag_stamps",
     "chain_figures",
     "hop_loss",
@@ -72,6 +79,13 @@ _E2E_HOPS = len(CHAIN)
 _CDR_STAMP = struct.Struct("<iI")  # header.stamp after the 4-byte CDR encapsulation header  # reader -> ... -> pneumatics -> probe
 
 
+class Observer(enum.Enum):
+    """Who records the arrival of the chain's messages."""
+
+    RECORDER = "recorder"  #: the graph's recorder (log time and header stamp from its bag)
+    PROBE = "probe"  #: an extra timing_probe process subscribed to every chain topic
+
+
 class Deployment(enum.Enum):
     """How the graph's nodes are grouped into processes."""
 
@@ -98,6 +112,7 @@ class GraphConfig:
         recorder: include the recorder node.
         intra_process: composed groups deliver between their nodes in-process (``--intra-process
             auto``; off: through DDS, the baseline).
+        observer: who records the chain's arrivals (the recorder needs ``recorder``).
     """
 
     deployment: Deployment = Deployment.COMPOSED
@@ -110,6 +125,7 @@ class GraphConfig:
     warmup_s: float = 2.0
     recorder: bool = True
     intra_process: bool = True
+    observer: Observer = Observer.RECORDER
     label: str = field(default="", compare=False)
 
     @property
@@ -122,6 +138,8 @@ class GraphConfig:
         executor = "" if self.deployment is Deployment.PER_PROCESS else f"/{self.executor}"
         if self.deployment is Deployment.COMPOSED and not self.intra_process:
             executor += " via DDS"
+        if self.observer is Observer.PROBE:
+            executor += ", probe on every chain topic"
         return (f"{self.deployment.value}{executor}, sense {self.sense_rate_hz:g} Hz, control {control}, "
                 f"valves {valve}")
 
@@ -239,33 +257,41 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
         RuntimeError: the graph produced no ``/valve_command`` within ``startup_timeout_s``
             (the message names the log folder).
     """
+    if config.observer is Observer.RECORDER and not config.recorder:
+        raise ValueError(f"graph {config.name}: the recorder observes the chain; run it (recorder=True) or use the probe")
     workdir = Path(tempfile.mkdtemp(prefix="softinduct-bench-")) if workdir is None else workdir
     workdir.mkdir(parents=True, exist_ok=True)
     params = workdir / "bench_params.yaml"
-    params.write_text(yaml.safe_dump(bench_parameters(config, workdir / "bags")))
+    bag = workdir / "bags" / "graph"
+    params.write_text(yaml.safe_dump(bench_parameters(config, bag.parent)))
     procs = _Processes(workdir, ros_environment())
-    procs.start("probe", _probe_command(workdir / "probe.npz", CHAIN))
+    probe = config.observer is Observer.PROBE
+    if probe:
+        procs.start("probe", _probe_command(workdir / "probe.npz", CHAIN))
     groups = config.process_groups()
     labels = ["+".join(group) for group in groups]
     for label, group in zip(labels, groups, strict=True):
         procs.start(label, _command(group, config, params))
+    watched, ready = ("probe", "first /valve_command") if probe else ("recorder", "recording /valve_command")
     try:
-        if not _wait_for_text(procs, "probe", "first /valve_command", startup_timeout_s):
+        if not _wait_for_text(procs, watched, ready, startup_timeout_s):
             raise RuntimeError(f"graph {config.name}: no /valve_command within {startup_timeout_s} s "
                                f"(logs in {workdir})")
         time.sleep(config.warmup_s)
         measured = measure_processes(procs, config.duration_s)
         time.sleep(0.3)  # let the window's last messages arrive
     finally:
-        probe_code = procs.stop(["probe"])
+        probe_code = procs.stop(["probe"]) if probe else {}
         codes = procs.stop(labels)
-    figures = chain_figures(np.load(workdir / "probe.npz"), measured["window_ns"], config)
+    records = np.load(workdir / "probe.npz") if probe else bag_records(bag, [name for name, _, _ in CHAIN])
+    figures = chain_figures(records, measured["window_ns"], config)
     graph_cpu = sum(measured["cpu_cores"][label] for label in labels)
     return {"config": config.name, **figures, "graph_cpu_cores": graph_cpu,
             "process_cpu_cores": {label: measured["cpu_cores"][label] for label in labels},
-            "probe_cpu_cores": measured["cpu_cores"]["probe"], "machine_busy_cores": measured["machine_busy_cores"],
+            "probe_cpu_cores": measured["cpu_cores"].get("probe", 0.0),
+            "machine_busy_cores": measured["machine_busy_cores"], "observer": config.observer.value,
             "load_average": measured["load_average"], "exit_codes": {**codes, **probe_code},
-            "bag": str(workdir / "bags" / "graph") if config.recorder else None, "logs": str(workdir)}
+            "bag": str(bag) if config.recorder else None, "logs": str(workdir)}
 
 
 # --- analysis (pure numpy) -------------------------------------------------------------------------
@@ -418,18 +444,29 @@ def playback_error_ms(recv_ns: np.ndarray, log_ns: np.ndarray) -> dict[str, floa
     return {"p50": float(p50), "p99": float(p99), "max": float(error.max())}
 
 
-def bag_stamps(bag: Path, topic: str) -> tuple[np.ndarray, np.ndarray]:
-    """``(header_stamp_ns, log_time_ns)`` of every ``topic`` message in the bag's MCAP files."""
+def bag_records(bag: Path, topics: Sequence[str]) -> dict[str, np.ndarray]:
+    """The probe's record arrays (``<topic>/recv_ns``, ``/stamp_ns``, ``/tail``) from a bag: log
+    time as the arrival, the header stamp, the last 4 payload bytes (``InductanceArray.sequence``)."""
     from mcap.reader import make_reader
 
-    rows = []
+    rows: dict[str, list[tuple[int, int, int]]] = {topic: [] for topic in topics}
     for path in sorted(bag.glob("*.mcap")):
         with path.open("rb") as handle:
-            for _schema, _channel, message in make_reader(handle).iter_messages(topics=[topic]):
+            for _schema, channel, message in make_reader(handle).iter_messages(topics=list(topics)):
                 sec, nanosec = _CDR_STAMP.unpack_from(message.data, 4)
-                rows.append((sec * 1_000_000_000 + nanosec, message.log_time))
-    table = np.array(rows, dtype=np.int64).reshape(-1, 2)
-    return table[:, 0], table[:, 1]
+                tail = int.from_bytes(message.data[-4:], "little")
+                rows[channel.topic].append((message.log_time, sec * 1_000_000_000 + nanosec, tail))
+    arrays: dict[str, np.ndarray] = {}
+    for topic, table in rows.items():
+        columns = np.array(table, dtype=np.int64).reshape(-1, 3).T
+        arrays[f"{topic}/recv_ns"], arrays[f"{topic}/stamp_ns"], arrays[f"{topic}/tail"] = columns
+    return arrays
+
+
+def bag_stamps(bag: Path, topic: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(header_stamp_ns, log_time_ns)`` of every ``topic`` message in the bag's MCAP files."""
+    records = bag_records(bag, [topic])
+    return records[f"{topic}/stamp_ns"], records[f"{topic}/recv_ns"]
 
 
 def _first_message_offset_s(bag: Path, log_ns: np.ndarray) -> float:

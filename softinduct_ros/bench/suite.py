@@ -82,6 +82,8 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     }
     if not options.quick or options.graph_keys:
         configs["composed_multi"] = replace(base, executor="multi")
+        # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
+        configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
         configs["per_process_events"] = replace(base, deployment=Deployment.PER_PROCESS_EVENTS)
     if options.graph_keys:
         unknown = set(options.graph_keys) - set(configs)
@@ -231,21 +233,20 @@ def bag_summary(bag: Path) -> dict[str, Any]:
 
 
 def recorder_node_figures(run: dict[str, Any], key: str) -> list[dict[str, Any]]:
-    """What the recorder node wrote in a graph run, and the ``/inductance`` scans it missed."""
+    """What the recorder node wrote in a graph run, and the ``/inductance`` scans it missed (gaps in
+    the recorded scans' sequence numbers, which the reader increments per published scan)."""
     bag = Path(run["bag"])
     summary = bag_summary(bag)
-    probe = np.load(Path(run["logs"]) / "probe.npz")
-    stamps = probe["/inductance/stamp_ns"]
-    recorded = graph.bag_stamps(bag, "/inductance")[0]
-    inside = stamps[(stamps >= recorded.min()) & (stamps <= recorded.max())] if recorded.size else stamps
-    missed = graph.hop_loss(np.unique(inside), np.unique(recorded))
+    sequence = np.unique(graph.bag_records(bag, ["/inductance"])["/inductance/tail"])
+    spanned = int(sequence[-1] - sequence[0] + 1) if sequence.size else 0
+    missed = spanned - int(sequence.size)
     config = f"recorder node in the graph run {key} (all topics, zstd)"
     rate = summary["messages"] / max(summary["duration_s"], 1e-9)
     return [figure("recorder node msg/s in the graph", rate, "msg/s", config),
             figure("recorder node MB/s in the graph (file)", summary["bytes"] / max(summary["duration_s"], 1e-9) / 1e6,
                    "MB/s", config),
-            figure("recorder node /inductance scans missed", missed, "messages", config, float(inside.size),
-                   "scans the probe saw while the recorder ran")]
+            figure("recorder node /inductance scans missed", missed, "messages", config, float(spanned),
+                   "scans the reader published while the recorder ran (sequence numbers)")]
 
 
 def run_recorder_section(options: SuiteOptions, runs: dict[str, dict[str, Any]]) -> tuple[dict[str, Any], list]:

@@ -10,12 +10,33 @@ the beta family of unwound length ``b_beta`` and ``n_0`` turns at ``D0 = b_beta 
 (Eq 2.7), the alpha family ``b_alpha = b_beta / eta``. At state ``beta`` every fiber is a helix
 of axial length ``l = b_beta cos(beta)`` on the cylinder of diameter ``D(beta)`` (Eq 2.13),
 with ``n = b sin(angle) / (pi D)`` turns (Eq 2.2). As in the seed's simulations (§3.4.1) the
-``k``-th alpha and beta fibers start at the same azimuth ``2 pi k / m`` at the base. Two layouts
-(:class:`BraidLayout`): ``WOVEN`` (default), both families on the diameter ``D`` as in the
-seed's simulations (``D_alpha = D_beta``), with the mutual kernel between the families
-regularised by one fiber diameter so that crossing wires are one insulated diameter apart as in
-a real braid; ``LAYERED``, the "layered fibers" of Table 3.1, ``D_alpha = D + D_fiber`` and
-``D_beta = D - D_fiber``.
+``k``-th alpha and beta fibers start at the same azimuth ``2 pi k / m`` at the base.
+
+Crossing distance. Where an alpha and a beta fiber cross, the mutual kernel between the two
+families is ``1 / sqrt(r^2 + c^2)`` (``contact_m`` of
+:func:`~softinduct_ros.models.filaments.filament_paths`): ``c`` is the distance between the
+two wire axes at a crossing. Each alpha-beta pair crosses ``2 n`` times, ``2 m^2 n`` crossings
+in all (about 420 for the seed's muscle), where the opposite axial currents of the two
+families and their same-sense azimuthal currents are closest. The larger ``c``, the less the
+axial currents cancel there; that dominates where the fibers run axially, so ``c`` raises ``L``
+of an extended muscle much more than of a contracted one and flattens ``dL/dl``. For the
+seed's Ch IV muscle (:data:`softinduct_ros.sim.muscle.SEED_SENSOR_BRAID`) ``c = D_fiber`` gives
+3.53 / 6.90 uH at 290 / 232.5 mm (5.9e-8 H/mm) and ``c = 0`` 3.05 / 6.88 uH (6.7e-8 H/mm),
+against the measured 2.96 / 6.88 uH (6.81e-8 H/mm, Eq 4.2). Three layouts (:class:`BraidLayout`):
+
+- ``WOVEN`` (default, for design): both families on the diameter ``D`` and ``c = D_fiber``, one
+  insulated fiber diameter, as where the wires of a real braid cross over each other.
+- ``COINCIDENT``: both families on ``D`` and ``c = 0``, the crossing wires not separated: the
+  seed's FastHenry2 convention (§3.4.1, "The diameter D_alpha of the alpha-family fibers was
+  equal to that of the beta fibers D_beta"; Table 3.1's header; §3.4.3: the normalised model
+  "allows us to ignore the braiding or layering of the conductors"). The bare centre-line
+  kernel of two crossing lines has an integrable ``1 / r`` singularity: the closed-form inner
+  integral is finite and the near-field Gauss-Legendre rule integrates its logarithmic peak
+  with an error ~ 1 / order (about 3 % of one crossing pair at the default order 16, within
+  0.2 % for the whole braid; ``test_braid.py`` checks a crossing against the exact formula for
+  filaments meeting at a point and a small braid against a separate Neumann sum).
+- ``LAYERED``, the "layered fibers" of Table 3.1: ``D_alpha = D + D_fiber`` and
+  ``D_beta = D - D_fiber``, so the families never touch and ``c = 0``.
 
 Circuit (§3.3): the current flows up (base to top) every alpha fiber and down every beta fiber,
 so both families circle the axis the same way (a solenoid, Fig. 4.1) while their axial
@@ -114,10 +135,14 @@ class Wiring(enum.Enum):
 
 
 class BraidLayout(enum.Enum):
-    """Radial arrangement of the two fiber families."""
+    """Radial arrangement of the two fiber families and their crossing distance (module docstring)."""
 
     WOVEN = "woven"
+    """Both families on ``D``, crossing wire axes one fiber diameter apart (a real braid)."""
+    COINCIDENT = "coincident"
+    """Both families on ``D``, crossing wires not separated: the seed's FastHenry2 model (§3.4.1)."""
     LAYERED = "layered"
+    """Alpha family on ``D + D_fiber``, beta family on ``D - D_fiber`` (Table 3.1)."""
 
 
 @dataclass(frozen=True)
@@ -131,9 +156,11 @@ class BraidGeometry:
         fibers_per_family: ``m``, fibers in each family (>= 1).
         wire_radius_m: conductor radius ``a`` (m).
         wiring: series or parallel (§3.3).
-        fiber_diameter_m: outer diameter of a fiber incl. insulation (m): the axis distance of
-            crossing wires. Default ``3 a`` (the seed's ``D_fiber = 1.5`` conductor diameters).
-        layout: woven (both families on ``D``) or layered (Table 3.1).
+        fiber_diameter_m: outer diameter of a fiber incl. insulation (m): bounds the fiber fit
+            (Eqs 2.26-2.29), the crossing distance of the woven layout and the radial offset of
+            the layered one. Default ``3 a`` (the seed's ``D_fiber = 1.5`` conductor diameters).
+        layout: woven, coincident (the seed's simulations) or layered (Table 3.1); sets the
+            crossing distance (:attr:`crossing_distance_m`, module docstring).
         conductor_area_m2: conductor cross-section for the resistance (m^2); default ``pi a^2``.
         resistivity_ohm_m: conductor resistivity (Ohm m).
         segments_per_turn: discretisation of the helices.
@@ -176,6 +203,11 @@ class BraidGeometry:
     def fiber_diameter(self) -> float:
         """Fiber outer diameter ``D_fiber`` (m), the default ``3 a`` applied."""
         return 3.0 * self.wire_radius_m if self.fiber_diameter_m is None else self.fiber_diameter_m
+
+    @property
+    def crossing_distance_m(self) -> float:
+        """Axis distance ``c`` (m) of crossing alpha and beta wires: ``D_fiber`` woven, else 0."""
+        return self.fiber_diameter if self.layout is BraidLayout.WOVEN else 0.0
 
     @property
     def conductor_area(self) -> float:
@@ -280,7 +312,7 @@ def fiber_paths(geometry: BraidGeometry, beta_rad: float) -> list[FloatArray]:
 
     Returns:
         Alpha fibers ``0..m-1`` (base to top) then beta fibers ``0..m-1`` (top to base), on the
-        diameter ``D`` (woven) or ``D + D_fiber`` and ``D - D_fiber`` (layered); fiber ``k``
+        diameter ``D`` (woven, coincident) or ``D + D_fiber`` and ``D - D_fiber`` (layered); fiber ``k``
         starts at azimuth ``2 pi k / m``.
     """
     state = braid_state(geometry, beta_rad)
@@ -304,12 +336,10 @@ def _circulant(rows: FloatArray, m: int) -> FloatArray:
 
 
 def _contact_matrix(geometry: BraidGeometry) -> FloatArray:
-    """Contact distance between alpha and beta wires: ``D_fiber`` when woven, else 0 (2m, 2m)."""
-    m = geometry.fibers_per_family
-    family = np.repeat([0, 1], m)
+    """Crossing distance between alpha and beta wires, 0 within a family ``(2m, 2m)`` (m)."""
+    family = np.repeat([0, 1], geometry.fibers_per_family)
     crossing = family[:, None] != family[None, :]
-    woven = geometry.layout is BraidLayout.WOVEN
-    return np.where(crossing & woven, geometry.fiber_diameter, 0.0)
+    return np.where(crossing, geometry.crossing_distance_m, 0.0)
 
 
 def _external_matrix(geometry: BraidGeometry, beta_rad: float) -> tuple[FloatArray, FloatArray]:

@@ -98,14 +98,21 @@ class LocalSubscription:
         self._bus.schedule(self.drain)
 
     def drain(self) -> None:
-        """Deliver every queued message (runs on the executor thread)."""
-        while True:
+        """Deliver every queued message (an executor task). A callback's exception is handed to
+        the bus (:meth:`LocalBus.raise_failure`), never out of the task: EventsExecutor crashes
+        the process on a task that raises."""
+        try:
+            while True:
+                with self._lock:
+                    if not self._queue:
+                        self._drain_scheduled = False
+                        return
+                    msg = self._queue.popleft()
+                self._call(msg)
+        except Exception as err:  # noqa: BLE001 - re-raised on the spinning thread by raise_failure
             with self._lock:
-                if not self._queue:
-                    self._drain_scheduled = False
-                    return
-                msg = self._queue.popleft()
-            self._call(msg)
+                self._drain_scheduled = False
+            self._bus.fail(err)
 
     def _call(self, msg: Any) -> None:
         self._running = True
@@ -167,6 +174,7 @@ class LocalBus:
         self._lock = threading.Lock()
         self._executor: Executor | None = None
         self._pending: list[Callable[[], None]] = []
+        self._failure: Exception | None = None
         self.executor_thread: int | None = None
 
     def topic(self, name: str) -> _Topic:
@@ -181,6 +189,18 @@ class LocalBus:
             pending, self._pending = self._pending, []
         for drain in pending:
             executor.create_task(drain)
+
+    def fail(self, err: Exception) -> None:
+        """Keep the first exception a queued delivery's callback raised."""
+        if self._failure is None:
+            self._failure = err
+
+    def raise_failure(self) -> None:
+        """Raise the exception a queued delivery's callback raised, as a failed DDS callback would
+        (call on the spinning thread after each spin)."""
+        if self._failure is not None:
+            err, self._failure = self._failure, None
+            raise err
 
     def schedule(self, drain: Callable[[], None]) -> None:
         """Run ``drain`` on the executor thread (queued until :meth:`bind`)."""

@@ -155,6 +155,8 @@ def run_nodes(
             bus.bind(executor)
         while not stop.requested and rclpy.ok():
             executor.spin_once(timeout_sec=_WAIT_PERIOD_S)
+            if bus is not None:
+                bus.raise_failure()
     except SoftinductError as err:
         print(f"ERROR: {_config_error(err, argv)}", file=sys.stderr)
         stop.request(2)

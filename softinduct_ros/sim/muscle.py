@@ -28,9 +28,14 @@ a_cp ~ 580 deg/MPa against the seed's 597, Table 5.4).
 Coil inductance comes from :func:`softinduct_ros.models.braid.braid_inductance_table` for the
 seed's Ch III-IV sensor braid (8 fibers per family in series, 22 AWG, a = 0.42 mm, 1.346 mm
 OD, eta = 1; Ch V's sensors "were fabricated in the same manner", §5.4), scaled to the 29 cm
-active length. The filament model is tabulated once at ``braid_table_points`` lengths (cached
-per process: several seconds), splined and resampled onto the fine uniform grid that the
-simulator interpolates per step. The volume uses the braid kinematics
+active length, in the seed's own simulation convention (§3.4.1, ``D_alpha = D_beta``): both fiber
+families on one cylinder with their crossings not separated
+(:attr:`~softinduct_ros.models.braid.BraidLayout.COINCIDENT`). That gives 3.05 / 4.94 / 6.88 uH
+at 290 / 261 / 232.5 mm, 6.63e-8 H/mm (least squares over that stroke, R^2 = 0.9998), against Ch IV's
+measured 2.96 / 6.88 uH and 6.81e-8 H/mm (Eq 4.2) and Ch V's 7.4e-8 H/mm (§5.4); a woven braid
+with crossings one fiber diameter apart would give 3.53 / 6.90 uH and 5.9e-8 H/mm. The filament
+model is tabulated once at ``braid_table_points`` lengths (cached per process), splined and
+resampled onto the fine uniform grid that the simulator interpolates per step. The volume uses the braid kinematics
 (:func:`softinduct_ros.models.free.mckibben_braid_state`, ``V = pi D^2 l / 4``).
 """
 
@@ -44,7 +49,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
-from softinduct_ros.models.braid import BraidGeometry, braid_inductance_table
+from softinduct_ros.models.braid import BraidGeometry, BraidLayout, braid_inductance_table
 from softinduct_ros.models.free import mckibben_braid_state
 from softinduct_ros.models.mckibben import (
     SEED_ACTIVE_LENGTH_M,
@@ -72,7 +77,8 @@ FloatArray = NDArray[np.float64]
 
 _SCALE = SEED_ACTIVE_LENGTH_M / SEED_BRAID_LENGTH_M
 #: The seed's Smart Braid (§3.4.4): 8 fibers per family in series, a = 0.42 mm, 1.346 mm OD,
-#: b = 34 cm with 3.375 turns over a 30 cm braid; here its active 29 cm.
+#: b = 34 cm with 3.375 turns over a 30 cm braid; here its active 29 cm; crossings not separated
+#: as in the seed's FastHenry2 model (§3.4.1; module docstring).
 SEED_SENSOR_BRAID = BraidGeometry(
     eta=1.0,
     b_beta_m=SEED_BRAID_FIBER_LENGTH_M * _SCALE,
@@ -80,6 +86,7 @@ SEED_SENSOR_BRAID = BraidGeometry(
     fibers_per_family=8,
     wire_radius_m=0.42e-3,
     fiber_diameter_m=1.346e-3,
+    layout=BraidLayout.COINCIDENT,
 )
 
 _FINE_POINTS = 600

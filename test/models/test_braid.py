@@ -11,7 +11,7 @@ import pytest
 from softinduct_ros.models import braid
 from softinduct_ros.models.braid import BraidGeometry, BraidLayout, Wiring
 from softinduct_ros.models.errors import InfeasibleDesignError, ModelError
-from softinduct_ros.models.filaments import branch_inductance_matrix, filament_paths
+from softinduct_ros.models.filaments import Quadrature, branch_inductance_matrix, filament_paths
 
 MU0 = 4e-7 * np.pi
 
@@ -27,11 +27,22 @@ EXTENDED_M, CONTRACTED_M = 0.29, 0.2325
 SEED_L_EXTENDED_H, SEED_L_CONTRACTED_H = 2.96e-6, 6.88e-6
 SEED_SENSITIVITY_H_PER_M = 1.0 / 14.68e6 * 1e3
 STROKE_M = np.linspace(CONTRACTED_M, EXTENDED_M, 15)
+# The seed's FastHenry2 convention (§3.4.1): both families on one cylinder, crossings not separated.
+COINCIDENT = dataclasses.replace(PROTOTYPE, layout=BraidLayout.COINCIDENT)
 
 
 @pytest.fixture(scope="module")
 def stroke_table() -> np.ndarray:
     return braid.braid_inductance_table(PROTOTYPE, STROKE_M)
+
+
+@pytest.fixture(scope="module")
+def coincident_stroke_table() -> np.ndarray:
+    return braid.braid_inductance_table(COINCIDENT, STROKE_M)
+
+
+def _slope(table: np.ndarray) -> float:
+    return float(np.polyfit(STROKE_M, table, 1)[0])
 
 
 def _beta(length_m: float, geometry: BraidGeometry = PROTOTYPE) -> float:
@@ -63,8 +74,115 @@ def test_inductance_is_linear_in_length_over_the_seeds_stroke(stroke_table: np.n
 
 
 def test_sensitivity_within_fifteen_percent_of_seed(stroke_table: np.ndarray) -> None:
-    slope = np.polyfit(STROKE_M, stroke_table, 1)[0]
-    assert -slope == pytest.approx(SEED_SENSITIVITY_H_PER_M, rel=0.15)
+    assert -_slope(stroke_table) == pytest.approx(SEED_SENSITIVITY_H_PER_M, rel=0.15)
+
+
+def test_crossing_distance_follows_the_layout() -> None:
+    distances = {layout: dataclasses.replace(PROTOTYPE, layout=layout).crossing_distance_m for layout in BraidLayout}
+    assert distances == {BraidLayout.WOVEN: 1.346e-3, BraidLayout.COINCIDENT: 0.0, BraidLayout.LAYERED: 0.0}
+
+
+def test_unseparated_crossings_raise_the_sensitivity(
+    stroke_table: np.ndarray, coincident_stroke_table: np.ndarray
+) -> None:
+    """Closer crossings cancel more of the opposite axial currents, most where the fibers run axially."""
+    assert -_slope(coincident_stroke_table) > -_slope(stroke_table) * 1.05
+    assert coincident_stroke_table[-1] < stroke_table[-1]
+
+
+def test_coincident_sensitivity_within_fifteen_percent_of_seed(coincident_stroke_table: np.ndarray) -> None:
+    assert -_slope(coincident_stroke_table) == pytest.approx(SEED_SENSITIVITY_H_PER_M, rel=0.15)
+
+
+def _filaments_meeting_h(length_1_m: float, length_2_m: float, angle_rad: float) -> float:
+    """Exact mutual inductance of two straight filaments from a common point (Grover, "filaments
+    meeting at a point"): ``mu0 / 4 pi * 2 cos(e) [l atanh(m / (l + R)) + m atanh(l / (m + R))]``."""
+    l1, l2 = length_1_m, length_2_m
+    far = math.sqrt(l1**2 + l2**2 - 2.0 * l1 * l2 * math.cos(angle_rad))
+    bracket = l1 * math.atanh(l2 / (l1 + far)) + l2 * math.atanh(l1 / (l2 + far))
+    return MU0 / (4.0 * math.pi) * 2.0 * math.cos(angle_rad) * bracket
+
+
+@pytest.mark.parametrize("arms_m", [(1e-3, 1e-3, 1e-3, 1e-3), (0.3e-3, 1.7e-3, 1.2e-3, 0.5e-3)])
+def test_unseparated_crossing_kernel_is_finite_and_converges_to_the_exact_value(
+    arms_m: tuple[float, float, float, float],
+) -> None:
+    """Two segments crossing at an angle with c = 0, split at the crossing into four meeting pairs."""
+    back_1, ahead_1, back_2, ahead_2 = arms_m
+    angle = 0.9
+    u, v = np.array([1.0, 0.0, 0.0]), np.array([math.cos(angle), math.sin(angle), 0.0])
+    paths = filament_paths([np.array([-back_1 * u, ahead_1 * u]), np.array([-back_2 * v, ahead_2 * v])], 0.1e-3, 0.0)
+    exact = (_filaments_meeting_h(ahead_1, ahead_2, angle) + _filaments_meeting_h(back_1, back_2, angle)
+             - _filaments_meeting_h(ahead_1, back_2, math.pi - angle)
+             - _filaments_meeting_h(back_1, ahead_2, math.pi - angle))
+    default = branch_inductance_matrix(paths)[0, 1]
+    fine = branch_inductance_matrix(paths, quadrature=Quadrature(near_order=200))[0, 1]
+    assert default == pytest.approx(exact, rel=0.05)
+    assert fine == pytest.approx(exact, rel=5e-3)  # the log singularity: error ~ 1 / order
+
+
+def test_coincident_inductance_converges_with_discretisation() -> None:
+    """Crossing pairs are a few % off at the default quadrature (above); the braid total is not."""
+    fine = dataclasses.replace(COINCIDENT, segments_per_turn=64, quadrature=Quadrature(near_order=64))
+    beta = _beta(EXTENDED_M)
+    assert braid.braid_inductance(COINCIDENT, beta) == pytest.approx(braid.braid_inductance(fine, beta), rel=3e-3)
+
+
+def _helix_samples(
+    radius_m: float, turns: float, length_m: float, start_rad: float, count: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Midpoints ``(count, 3)`` and element vectors ``(count, 3)`` of an analytic helix, base to top."""
+    fraction = (np.arange(count) + 0.5) / count
+    phase = start_rad + 2.0 * math.pi * turns * fraction
+    rate = 2.0 * math.pi * turns / count
+    points = np.column_stack([radius_m * np.cos(phase), radius_m * np.sin(phase), length_m * fraction])
+    elements = np.column_stack(
+        [-radius_m * rate * np.sin(phase), radius_m * rate * np.cos(phase), np.full(count, length_m / count)]
+    )
+    return points, elements
+
+
+def _neumann_h(points_1: np.ndarray, elements_1: np.ndarray, points_2: np.ndarray, elements_2: np.ndarray) -> float:
+    distance = np.linalg.norm(points_1[:, None, :] - points_2[None, :, :], axis=2)
+    return MU0 / (4.0 * math.pi) * float(np.einsum("ij,ik,jk->", 1.0 / distance, elements_1, elements_2))
+
+
+def _independent_coincident_braid_h(b_m: float, turns: float, length_m: float, m: int, radius_m: float) -> float:
+    """Series inductance of an eta = 1 braid with c = 0 by a midpoint Neumann sum on analytic helices
+    (element 0.3 a); self terms: axis against the wire surface (radial +-a, averaged) plus mu0 b / 8 pi."""
+    diameter = b_m * math.sin(math.acos(length_m / b_m)) / (math.pi * turns)
+    count = math.ceil(b_m / (0.3 * radius_m))
+    starts = 2.0 * math.pi * np.arange(m) / m
+    alphas = [_helix_samples(diameter / 2.0, turns, length_m, s, count) for s in starts]
+    betas = []
+    for start in starts:  # opposite hand, traversed top to base
+        points, elements = _helix_samples(diameter / 2.0, -turns, length_m, start, count)
+        betas.append((points[::-1], -elements[::-1]))
+    wires = alphas + betas
+    total = 0.0
+    for row in (0, m):  # one alpha and one beta row, times m by rotation symmetry
+        points, elements = wires[row]
+        for column, (other_points, other_elements) in enumerate(wires):
+            if column != row:
+                total += m * _neumann_h(points, elements, other_points, other_elements)
+                continue
+            for sign in (1.0, -1.0):
+                scale = np.array([1.0 + sign * 2.0 * radius_m / diameter] * 2 + [1.0])
+                total += 0.5 * m * _neumann_h(points, elements, points * scale, elements * scale)
+            total += m * MU0 / (8.0 * math.pi) * b_m
+    return total
+
+
+def test_coincident_inductance_matches_an_independent_neumann_sum() -> None:
+    """A small braid (m = 2, 1.5 turns) by a separate code path; the woven crossing changes it by 0.5 %."""
+    geometry = BraidGeometry(eta=1.0, b_beta_m=0.1, turns_0=1.5, fibers_per_family=2, wire_radius_m=0.25e-3,
+                             layout=BraidLayout.COINCIDENT, segments_per_turn=64)
+    beta = _beta(0.075, geometry)
+    independent = _independent_coincident_braid_h(0.1, 1.5, 0.075, 2, 0.25e-3)
+    coincident = braid.braid_inductance(geometry, beta)
+    woven = braid.braid_inductance(dataclasses.replace(geometry, layout=BraidLayout.WOVEN), beta)
+    assert coincident == pytest.approx(independent, rel=1e-3)
+    assert abs(woven / independent - 1.0) > 3e-3
 
 
 def test_local_sensitivity_matches_table_slope() -> None:

@@ -216,3 +216,27 @@ def test_without_a_bus_publishers_and_subscriptions_are_rclpys(ros_context: Cont
         assert not isinstance(node.create_subscription(Int32, "/numbers", lambda _m: None, 10), LocalSubscription)
     finally:
         node.destroy_node()
+
+
+def test_a_queued_callback_that_raises_is_reraised_on_the_spinning_thread_and_delivery_goes_on(
+        graph: _Graph) -> None:
+    publisher = graph.node("talker").create_publisher(Int32, "/numbers", 10)
+    received: list[int] = []
+
+    def on_number(msg: Int32) -> None:
+        if msg.data == 1:
+            raise ValueError("bad number 1")
+        received.append(msg.data)
+
+    graph.node("listener").create_subscription(Int32, "/numbers", on_number, 10)
+    publisher.publish(Int32(data=1))  # not bound: queued, delivered by a task
+    graph.bus.bind(graph.executor)
+    graph.spin_until(lambda: False, timeout_s=0.3)
+    with pytest.raises(ValueError, match="bad number 1"):
+        graph.bus.raise_failure()
+    graph.bus.raise_failure()  # raised once
+    publisher.publish(Int32(data=2))
+    sender = threading.Thread(target=lambda: publisher.publish(Int32(data=3)))
+    sender.start()
+    sender.join(timeout=10.0)
+    assert graph.spin_until(lambda: received == [2, 3]), received

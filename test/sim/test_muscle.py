@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from softinduct_ros.models.mckibben import (
     ACTUATOR_1_FORCE_POLYNOMIAL,
@@ -59,9 +60,9 @@ def test_braid_inductance_rises_as_the_muscle_contracts(muscle_tables: MuscleTab
     assert slope < 0.0
 
 
-def test_braid_sensitivity_is_within_15_percent_of_the_seed_ch4_prototype(muscle_tables: MuscleTables) -> None:
-    """The filament model of the seed's braid gives ~5.8e-8 H/mm: 15 % under Ch IV's 6.81e-8 and
-    21 % under Ch V's 7.4e-8 (the seed's own model predicted 7.4e-8 for Ch IV, §4.3)."""
-    slope, _ = _braid_fit(muscle_tables, 0.2325, 0.29)
-    assert abs(-slope - SEED_SENSITIVITY_CH4_H_PER_M) <= 0.16 * SEED_SENSITIVITY_CH4_H_PER_M
-    assert -slope < SEED_SENSITIVITY_CH5_H_PER_M
+def test_braid_sensitivity_is_within_15_percent_of_the_seed(muscle_tables: MuscleTables) -> None:
+    """Issue 5: within 15 % of Ch V's 7.4e-8 H/mm, and of Ch IV's measured 6.81e-8 H/mm (Eq 4.2)."""
+    slope, r_squared = _braid_fit(muscle_tables, 0.2325, 0.29)
+    assert -slope == pytest.approx(SEED_SENSITIVITY_CH5_H_PER_M, rel=0.15)
+    assert -slope == pytest.approx(SEED_SENSITIVITY_CH4_H_PER_M, rel=0.15)
+    assert r_squared >= 0.999
