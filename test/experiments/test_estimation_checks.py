@@ -92,9 +92,9 @@ def test_the_remaining_sensor_keeps_within_twice_its_own_healthy_error(fault: Fa
     assert fault.faulty_rms_rad <= 2.0 * fault.remaining_healthy_rms_rad
 
 
-@pytest.mark.xfail(strict=True, reason="one muscle's Eq 5.2 residual (0.4 mm = 0.9 deg) no longer averages out "
-                                       "with its partner's: 2.0-2.8x the healthy fused error (issue 6 report)")
 def test_the_estimate_after_a_fault_stays_within_twice_the_healthy_fused_error(fault: FaultCheck) -> None:
+    # 1.3x with the seed's c = 0 braid (sim/muscle.py); 2.1x, an xfail, with the woven braid's
+    # larger Eq 5.2 stretch residual (0.6 mm against 0.3 mm in config/experiments/revolute.yaml's fit)
     assert fault.faulty_rms_rad <= 2.0 * fault.healthy_rms_rad
 
 
