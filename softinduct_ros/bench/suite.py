@@ -82,6 +82,7 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     }
     if not options.quick or options.graph_keys:
         configs["composed_multi"] = replace(base, executor="multi")
+        configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
         configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
         configs["per_process_events"] = replace(base, deployment=Deployment.PER_PROCESS_EVENTS)
@@ -152,18 +153,27 @@ def _executor_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     return figures
 
 
+#: (in-process delivery, the same configuration through DDS) pairs measured in one run
+_INTRA_PROCESS_PAIRS = (("composed_events", "composed_events_dds"), ("launch_composed_500hz", "launch_composed_500hz_dds"))
+
+
 def _intra_process_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     """In-process delivery vs the same composed chain through DDS (same run)."""
-    on, off = runs.get("composed_events"), runs.get("composed_events_dds")
-    if on is None or off is None:
-        return []
-    baseline = "composed/events through DDS (same run)"
-    return [figure("in-process delivery: composed e2e p99", on["e2e_latency_ms"]["p99"], "ms", on["config"],
-                   off["e2e_latency_ms"]["p99"], baseline),
-            figure("in-process delivery: composed scan rate", on["scan_rate_hz"], "Hz", on["config"],
-                   off["scan_rate_hz"], baseline),
-            figure("in-process delivery: graph CPU", on["graph_cpu_cores"], "cores", on["config"],
-                   off["graph_cpu_cores"], baseline)]
+    figures = []
+    for on_key, off_key in _INTRA_PROCESS_PAIRS:
+        on, off = runs.get(on_key), runs.get(off_key)
+        if on is None or off is None:
+            continue
+        baseline = f"{off_key}: the same chain through DDS (same run)"
+        figures += [figure(f"in-process delivery {on_key}: e2e p99", on["e2e_latency_ms"]["p99"], "ms", on["config"],
+                           off["e2e_latency_ms"]["p99"], baseline),
+                    figure(f"in-process delivery {on_key}: scan rate", on["scan_rate_hz"], "Hz", on["config"],
+                           off["scan_rate_hz"], baseline),
+                    figure(f"in-process delivery {on_key}: lost messages", on["e2e_lost_messages"], "messages",
+                           on["config"], off["e2e_lost_messages"], baseline),
+                    figure(f"in-process delivery {on_key}: graph CPU", on["graph_cpu_cores"], "cores", on["config"],
+                           off["graph_cpu_cores"], baseline)]
+    return figures
 
 
 def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
