@@ -89,8 +89,9 @@ class Observer(enum.Enum):
 class Deployment(enum.Enum):
     """How the graph's nodes are grouped into processes."""
 
-    PER_PROCESS = "per_process"  #: every node its own process (the console scripts' default executor)
-    PER_PROCESS_EVENTS = "per_process_events"  #: every node its own process, EventsExecutor
+    PER_PROCESS = "per_process"  #: every node its own process (its console script: EventsExecutor)
+    #: every node alone in the composed executable under ``executor`` (``single``: the baseline)
+    PER_PROCESS_COMPOSED = "per_process_composed"
     #: the sensing-to-valve chain in one process; plant_sim, reference, recorder apart
     #: (launch/revolute_sim_composed.launch.yaml)
     COMPOSED = "composed"
@@ -146,7 +147,7 @@ class GraphConfig:
     def process_groups(self) -> list[list[str]]:
         """Node names per process."""
         nodes = [n for n in GRAPH_NODES if self.recorder or n != "recorder"]
-        if self.deployment in (Deployment.PER_PROCESS, Deployment.PER_PROCESS_EVENTS):
+        if self.deployment in (Deployment.PER_PROCESS, Deployment.PER_PROCESS_COMPOSED):
             return [[n] for n in nodes]
         apart = ("plant_sim", "reference", "recorder")
         return [[n for n in nodes if n not in apart]] + [[n] for n in nodes if n in apart]

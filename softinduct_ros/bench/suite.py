@@ -76,6 +76,11 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "per_process": replace(base, deployment=Deployment.PER_PROCESS),
         "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
         "per_process_250hz_on_setpoint": seed,
+        # the whole loop at the seed's control rate: sensing 250 Hz too, one control cycle per estimate
+        "per_process_250hz_sensing": replace(seed, sense_rate_hz=250.0, control_rate_hz=0.0),
+        # baseline: the same, every node under SingleThreadedExecutor (the console scripts' executor until 2026-12-15)
+        "per_process_single_250hz_sensing": replace(seed, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single",
+                                                    sense_rate_hz=250.0, control_rate_hz=0.0),
         # revolute_sim.yaml's rates (sense 500 Hz, control 250 Hz): the launch files' default deployment
         "launch_per_process_500hz": replace(seed, sense_rate_hz=500.0),
         "launch_composed_500hz": replace(base, sense_rate_hz=500.0, control_rate_hz=250.0),
@@ -85,7 +90,7 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
         configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
-        configs["per_process_events"] = replace(base, deployment=Deployment.PER_PROCESS_EVENTS)
+        configs["per_process_single"] = replace(base, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
     if options.graph_keys:
         unknown = set(options.graph_keys) - set(configs)
         if unknown:
@@ -95,7 +100,7 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
 
 
 _BEST_CANDIDATES = ("composed_events", "composed_single", "composed_events_dds", "composed_multi", "per_process",
-                    "per_process_events")
+                    "per_process_single")
 _LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz")
 
 

@@ -32,7 +32,6 @@ from typing import Any
 
 import yaml
 from rclpy.duration import Duration
-from rclpy.experimental import EventsExecutor
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -380,7 +379,7 @@ class RecorderNode(SoftinductNode):
             f"closed {self.bag_dir}: {sum(self.counts.values())} messages ({self.state.value})")
 
 
-main = main_for(RecorderNode, EventsExecutor)
+main = main_for(RecorderNode)
 
 if __name__ == "__main__":
     main()

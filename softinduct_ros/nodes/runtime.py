@@ -18,6 +18,7 @@ from types import FrameType
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -169,9 +170,13 @@ def run_nodes(
     return stop.exit_code
 
 
-def main_for(factory: NodeFactory,
-             executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> Callable[[], None]:
-    """Return a console-script ``main`` that runs one node in its own process under ``executor_factory``."""
+def main_for(factory: NodeFactory, executor_factory: Callable[[], Executor] = EventsExecutor) -> Callable[[], None]:
+    """Return a console-script ``main`` that runs one node in its own process under ``executor_factory``.
+
+    The default is ``rclpy.experimental.EventsExecutor``, by measurement: every node in its own
+    process with the loop at 250 Hz, e2e p50 / p99 4.1 / 56 ms, 157 lost, 1.58 cores against
+    21.6 / 94 ms, 369 lost, 1.89 cores under ``SingleThreadedExecutor`` in the same run
+    (docs/performance.md, run H)."""
 
     def main() -> None:
         sys.exit(run_nodes([factory], executor_factory=executor_factory))
