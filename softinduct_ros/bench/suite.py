@@ -38,12 +38,14 @@ from softinduct_ros.bench.graph import Deployment, GraphConfig
 from softinduct_ros.bench.machine import describe_machine, load_average
 from softinduct_ros.errors import ConfigurationError
 
-__all__ = ["REQUIRED_KEYS", "SECTIONS", "SuiteOptions", "bag_summary", "best_run", "figure", "graph_configs", "main",
-           "print_table", "run_suite", "write_json"]
+__all__ = ["REQUIRED_KEYS", "SECTIONS", "SUSTAINED_FRACTION", "SuiteOptions", "bag_summary", "best_run", "figure",
+           "graph_configs", "main", "print_table", "run_suite", "sustained", "write_json"]
 
 SECTIONS = ("graph", "reader", "recorder", "models")
 REQUIRED_KEYS = ("e2e_latency_p50_ms", "e2e_latency_p99_ms", "e2e_lost_messages", "graph_cpu_cores",
                  "recorder_msgs_per_s", "deployment")
+#: A run sustains its rate at this fraction of the requested scan rate (the loss targets need it).
+SUSTAINED_FRACTION = 0.95
 TARGETS = {"best_e2e_p99_ms": 2.0, "best_graph_cpu_cores": 1.0, "per_process_250hz_e2e_p99_ms": 5.0,
            "recorder_msgs_per_s": 20_000.0}
 
@@ -78,9 +80,6 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "per_process_250hz_on_setpoint": seed,
         # the whole loop at the seed's control rate: sensing 250 Hz too, one control cycle per estimate
         "per_process_250hz_sensing": replace(seed, sense_rate_hz=250.0, control_rate_hz=0.0),
-        # baseline: the same, every node under SingleThreadedExecutor (the console scripts' executor until 2026-12-15)
-        "per_process_single_250hz_sensing": replace(seed, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single",
-                                                    sense_rate_hz=250.0, control_rate_hz=0.0),
         # revolute_sim.yaml's rates (sense 500 Hz, control 250 Hz): the launch files' default deployment
         "launch_per_process_500hz": replace(seed, sense_rate_hz=500.0),
         "launch_composed_500hz": replace(base, sense_rate_hz=500.0, control_rate_hz=250.0),
@@ -91,6 +90,9 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
         configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
         configs["per_process_single"] = replace(base, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
+        # baseline: every node under SingleThreadedExecutor (the console scripts' executor until 2026-12-15)
+        configs["per_process_single_250hz_sensing"] = replace(configs["per_process_250hz_sensing"],
+                                                              deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
     if options.graph_keys:
         unknown = set(options.graph_keys) - set(configs)
         if unknown:
@@ -192,13 +194,23 @@ def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, A
     return runs, figures + _executor_figures(runs) + _intra_process_figures(runs)
 
 
+def sustained(run: dict[str, Any]) -> bool:
+    """The run scanned at >= SUSTAINED_FRACTION of its requested rate (a starved reader loses nothing
+    because it produces fewer scans: zero loss means something only at the requested rate)."""
+    return run["scan_rate_hz"] >= SUSTAINED_FRACTION * run["topics"]["/inductance"]["nominal_rate_hz"]
+
+
+def _lossless(run: dict[str, Any]) -> bool:
+    return run["e2e_lost_messages"] == 0 and sustained(run)
+
+
 def best_run(runs: dict[str, dict[str, Any]], keys: Sequence[str] = _BEST_CANDIDATES) -> str | None:
-    """Of ``keys`` (default: the 1 kHz deployments), a lossless run before a lossy one, then the lowest
-    e2e p99 (a raw loss count would favour a run that produced fewer scans)."""
+    """Of ``keys`` (default: the 1 kHz deployments), a lossless run at the requested scan rate before
+    any other, then the lowest e2e p99 (a raw loss count would favour a run that produced fewer scans)."""
     candidates = [key for key in keys if key in runs]
     if not candidates:
         return None
-    return min(candidates, key=lambda k: (runs[k]["e2e_lost_messages"] > 0, runs[k]["e2e_latency_ms"]["p99"]))
+    return min(candidates, key=lambda k: (not _lossless(runs[k]), runs[k]["e2e_latency_ms"]["p99"]))
 
 
 # --- reader ------------------------------------------------------------------------------------------
@@ -339,14 +351,14 @@ def _targets(runs: dict[str, dict[str, Any]], key: str | None, recorder_rate: fl
         targets += [
             {"target": "best deployment: e2e p99 <= 2 ms at 1 kHz", "value": best["e2e_latency_ms"]["p99"],
              "met": best["e2e_latency_ms"]["p99"] <= TARGETS["best_e2e_p99_ms"], "config": key},
-            {"target": "best deployment: zero loss at 1 kHz", "value": best["e2e_lost_messages"],
-             "met": best["e2e_lost_messages"] == 0, "config": key},
+            {"target": "best deployment: zero loss at 1 kHz (at >= 95 % of the scan rate)",
+             "value": [best["e2e_lost_messages"], best["scan_rate_hz"]], "met": _lossless(best), "config": key},
             {"target": "whole graph <= 1 core", "value": best["graph_cpu_cores"],
              "met": best["graph_cpu_cores"] <= TARGETS["best_graph_cpu_cores"], "config": key}]
     for seed_key in ("per_process_250hz_fixed", "per_process_250hz_on_setpoint"):
         if seed_key in runs:
             run = runs[seed_key]
-            met = run["e2e_latency_ms"]["p99"] <= TARGETS["per_process_250hz_e2e_p99_ms"] and not run["e2e_lost_messages"]
+            met = run["e2e_latency_ms"]["p99"] <= TARGETS["per_process_250hz_e2e_p99_ms"] and _lossless(run)
             targets.append({"target": "per process, 1 kHz sensing, 250 Hz control: e2e p99 <= 5 ms, zero loss",
                             "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"]], "met": met,
                             "config": seed_key})
