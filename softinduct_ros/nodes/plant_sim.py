@@ -235,17 +235,17 @@ class PlantSimNode(SoftinductNode):
 
     def _publish(self, obs: Observation) -> None:
         stamp, const = self._stamp(obs.time_s), self._constants
+        header = Header(stamp=stamp, frame_id="sim")  # shared: published messages are never modified
         pubs = self._pubs
         pubs["inductance"].publish(InductanceArray(
-            header=Header(stamp=stamp, frame_id="sim"), channel_names=const["channel_names"],
-            data_codes=const["zeros"], frequency_hz=const["nans"], error_flags=const["zeros"],
-            inductance_h=_floats(obs.coil_inductance_h), sequence=self._stats["steps"] % 2**32))
-        pubs["pressures"].publish(PressureArray(header=Header(stamp=stamp, frame_id="sim"), names=self._names,
-                                                pressure_pa=_floats(obs.pressure_pa)))
-        pubs["truth"].publish(JointState(header=Header(stamp=stamp, frame_id="sim"), name=list(obs.truth_names),
+            header=header, channel_names=const["channel_names"], data_codes=const["zeros"],
+            frequency_hz=const["nans"], error_flags=const["zeros"], inductance_h=_floats(obs.coil_inductance_h),
+            sequence=self._stats["steps"] % 2**32))
+        pubs["pressures"].publish(PressureArray(header=header, names=self._names, pressure_pa=_floats(obs.pressure_pa)))
+        pubs["truth"].publish(JointState(header=header, name=list(obs.truth_names),
                                          position=_floats(obs.truth_position), velocity=_floats(obs.truth_velocity)))
         pubs["lengths"].publish(ActuatorLengthArray(
-            header=Header(stamp=stamp, frame_id="sim"), names=self._names, length_m=_floats(obs.actuator_length_m),
+            header=header, names=self._names, length_m=_floats(obs.actuator_length_m),
             velocity_m_per_s=const["nans"], valid=const["valid"]))
         if self._clock_pub is not None:
             self._clock_pub.publish(Clock(clock=stamp))
