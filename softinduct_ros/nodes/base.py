@@ -83,16 +83,19 @@ class SoftinductNode(Node):
                                  msg_type, topic, callback, qos_profile, **kwargs))
 
     def destroy_subscription(self, subscription: Subscription | LocalSubscription) -> bool:
-        """Destroy a DDS subscription or stop an in-process one."""
+        """Destroy a DDS subscription or stop an in-process one (and drop it from the bus)."""
+        bus = getattr(self, "_local_bus", None)
+        if bus is not None:
+            bus.unsubscribe(subscription)
         if isinstance(subscription, LocalSubscription):
-            assert self._local_bus is not None
-            self._local_bus.unsubscribe(subscription)
             return True
         return super().destroy_subscription(subscription)
 
     def destroy_publisher(self, publisher: Publisher | LocalPublisher) -> bool:
-        """Destroy the publisher (the DDS one inside a wrapped publisher)."""
+        """Destroy the publisher (the DDS one inside a wrapped publisher, after leaving the bus)."""
         if isinstance(publisher, LocalPublisher):
+            assert self._local_bus is not None
+            self._local_bus.retract(publisher)
             publisher = publisher.dds
         return super().destroy_publisher(publisher)
 

@@ -126,10 +126,11 @@ class LocalSubscription:
 class LocalPublisher:
     """Wraps an rclpy publisher: in-process subscribers first, DDS when someone outside listens."""
 
-    def __init__(self, bus: LocalBus, publisher: Publisher, msg_type: type) -> None:
+    def __init__(self, bus: LocalBus, node: Node, publisher: Publisher, msg_type: type) -> None:
         self.dds = publisher
+        self.node = node
         self._bus = bus
-        self._msg_type = msg_type
+        self.msg_type = msg_type
         self._topic = bus.topic(publisher.topic_name)
 
     def publish(self, msg: Any) -> None:
@@ -143,7 +144,7 @@ class LocalPublisher:
         if not subscribers:
             return
         if isinstance(msg, bytes):
-            msg = deserialize_message(msg, self._msg_type)
+            msg = deserialize_message(msg, self.msg_type)
         on_executor_thread = threading.get_ident() == self._bus.executor_thread
         for subscriber in subscribers:
             subscriber.deliver(msg, on_executor_thread)
@@ -160,7 +161,8 @@ class LocalPublisher:
 class _Topic:
     """What the bus knows of one fully qualified topic name."""
 
-    publisher_types: list[type] = field(default_factory=list)
+    #: in-process publishers: (node, msg_type), one entry per publisher
+    publishers: list[tuple[Node, type]] = field(default_factory=list)
     subscribers: tuple[LocalSubscription, ...] = ()
     #: DDS subscriptions made before an in-process publisher appeared: (node, msg_type, callback, qos, handle).
     waiting: list[tuple[Node, type, Callable[[Any], None], QoSProfile, Subscription]] = field(default_factory=list)
@@ -214,14 +216,14 @@ class LocalBus:
     def advertise(self, node: Node, publisher: Publisher, msg_type: type) -> LocalPublisher:
         """Wrap ``publisher``; DDS subscriptions already waiting for this topic move to the bus."""
         entry = self.topic(publisher.topic_name)
-        entry.publisher_types.append(msg_type)
+        entry.publishers.append((node, msg_type))
         for waiting in [w for w in entry.waiting if w[1] is msg_type]:
             entry.waiting.remove(waiting)
             owner, kind, callback, qos, handle = waiting
             owner.destroy_subscription(handle)
             self._add_subscriber(entry, LocalSubscription(self, owner, kind, publisher.topic_name, callback,
                                                           _depth(qos)))
-        return LocalPublisher(self, publisher, msg_type)
+        return LocalPublisher(self, node, publisher, msg_type)
 
     def subscribe(self, node: Node, msg_type: type, topic: str, callback: Callable[[Any], None],
                   qos: QoSProfile, make_dds: Callable[[], Subscription]) -> LocalSubscription | Subscription:
@@ -231,7 +233,7 @@ class LocalBus:
         entry = self.topic(topic)
         if qos.durability is DurabilityPolicy.TRANSIENT_LOCAL:
             return make_dds()
-        if msg_type in entry.publisher_types:
+        if any(kind is msg_type for _, kind in entry.publishers):
             local = LocalSubscription(self, node, msg_type, topic, callback, _depth(qos))
             self._add_subscriber(entry, local)
             return local
@@ -239,18 +241,28 @@ class LocalBus:
         entry.waiting.append((node, msg_type, callback, qos, handle))
         return handle
 
-    def unsubscribe(self, subscription: LocalSubscription) -> None:
-        """Stop delivering to ``subscription``."""
-        entry = self.topic(subscription.topic_name)
+    def unsubscribe(self, subscription: LocalSubscription | Subscription) -> None:
+        """Stop delivering to ``subscription``, or forget a DDS one waiting for a publisher (it is
+        being destroyed: a later in-process publisher must not bring it back)."""
         with self._lock:
-            entry.subscribers = tuple(s for s in entry.subscribers if s is not subscription)
+            for entry in self._topics.values():
+                entry.subscribers = tuple(s for s in entry.subscribers if s is not subscription)
+                entry.waiting = [w for w in entry.waiting if w[4] is not subscription]
+
+    def retract(self, publisher: LocalPublisher) -> None:
+        """Forget ``publisher`` (being destroyed): later subscriptions to a topic it alone served use
+        DDS; in-process subscribers already made stay on the bus."""
+        entry = self.topic(publisher.topic_name)
+        with self._lock:
+            entry.publishers.remove((publisher.node, publisher.msg_type))
 
     def forget_node(self, node: Node) -> None:
-        """Drop every subscriber and waiting subscription of ``node`` (it is being destroyed)."""
+        """Drop every subscriber, waiting subscription and publisher of ``node`` (it is being destroyed)."""
         with self._lock:
             for entry in self._topics.values():
                 entry.subscribers = tuple(s for s in entry.subscribers if s.node is not node)
                 entry.waiting = [w for w in entry.waiting if w[0] is not node]
+                entry.publishers = [p for p in entry.publishers if p[0] is not node]
 
     def _add_subscriber(self, entry: _Topic, subscriber: LocalSubscription) -> None:
         with self._lock:

@@ -240,3 +240,22 @@ def test_a_queued_callback_that_raises_is_reraised_on_the_spinning_thread_and_de
     sender.start()
     sender.join(timeout=10.0)
     assert graph.spin_until(lambda: received == [2, 3]), received
+
+
+def test_a_destroyed_dds_subscription_is_not_brought_back_by_a_later_publisher(graph: _Graph) -> None:
+    graph.bus.bind(graph.executor)
+    received: list[int] = []
+    listener = graph.node("listener")
+    subscription = listener.create_subscription(Int32, "/numbers", lambda m: received.append(m.data), 10)
+    assert listener.destroy_subscription(subscription)
+    publisher = graph.node("talker").create_publisher(Int32, "/numbers", 10)
+    publisher.publish(Int32(data=1))
+    assert received == [] and publisher.get_subscription_count() == 0
+
+
+def test_a_subscription_after_its_publisher_was_destroyed_uses_dds(graph: _Graph) -> None:
+    graph.bus.bind(graph.executor)
+    talker = graph.node("talker")
+    assert talker.destroy_publisher(talker.create_publisher(Int32, "/numbers", 10))
+    assert not isinstance(graph.node("listener").create_subscription(Int32, "/numbers", lambda _m: None, 10),
+                          LocalSubscription)
