@@ -75,12 +75,13 @@ class SoftinductNode(Node):
                             **kwargs: Any) -> Subscription | LocalSubscription:
         """rclpy's subscription, or an in-process one on a bus topic that has an in-process publisher."""
         bus = getattr(self, "_local_bus", None)
-        if bus is None or kwargs.get("raw", False):
+        if bus is None:
             return super().create_subscription(msg_type, topic, callback, qos_profile, **kwargs)
         qos = qos_profile if isinstance(qos_profile, QoSProfile) else QoSProfile(depth=qos_profile)
         return bus.subscribe(self, msg_type, self.resolve_topic_name(topic), callback, qos,
                              lambda: super(SoftinductNode, self).create_subscription(
-                                 msg_type, topic, callback, qos_profile, **kwargs))
+                                 msg_type, topic, callback, qos_profile, **kwargs),
+                             raw=kwargs.get("raw", False))
 
     def destroy_subscription(self, subscription: Subscription | LocalSubscription) -> bool:
         """Destroy a DDS subscription or stop an in-process one (and drop it from the bus)."""

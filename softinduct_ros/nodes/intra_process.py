@@ -10,9 +10,11 @@ rclcpp's intra-process manager:
   context is a :class:`LocalPublisher`. ``publish`` hands the message object itself to the
   process's own subscribers of that topic, and writes it to DDS only when a subscriber outside
   the process is matched (a recorder, a plant in another process, ``ros2 topic echo``).
-- A subscription (not raw, volatile durability) to a topic that an in-process publisher of the
-  same type serves is a :class:`LocalSubscription` and has no DDS reader: its node hears that
-  topic from the in-process publishers only. A subscription made before its publisher exists
+- A subscription (volatile durability) to a topic that an in-process publisher of the same type
+  serves is a :class:`LocalSubscription` and has no DDS reader: its node hears that topic from
+  the in-process publishers only. A raw subscription (the recorder's) gets the message's CDR
+  bytes, serialised once per publish for all raw subscribers of the topic
+  (:mod:`softinduct_ros.nodes.msg_encoder`, about half rclpy's ``serialize_message`` cost). A subscription made before its publisher exists
   starts on DDS and moves to the bus when the publisher appears.
 - Delivery: a publish on the thread that spins the executor calls the subscriber's callback at
   once (the chain calibration -> estimator -> controller -> pneumatics runs in one callback);
@@ -34,7 +36,7 @@ import weakref
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from rclpy.context import Context
 from rclpy.executors import Executor
@@ -43,6 +45,8 @@ from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
+
+from softinduct_ros.nodes.msg_encoder import serializer_for
 
 __all__ = ["LocalBus", "LocalPublisher", "LocalSubscription", "bus_for", "enable_local_bus"]
 
@@ -73,8 +77,10 @@ class LocalSubscription:
     """An in-process subscriber: its callback, queue for cross-thread messages, and counters."""
 
     def __init__(self, bus: LocalBus, node: Node, msg_type: type, topic: str,
-                 callback: Callable[[Any], None], depth: int) -> None:
+                 callback: Callable[[Any], None], depth: int, raw: bool = False) -> None:
         self.node, self.msg_type, self.topic_name, self.callback = node, msg_type, topic, callback
+        #: the callback takes the serialised message (``create_subscription(..., raw=True)``)
+        self.raw = raw
         self._bus = bus
         self._queue: deque[Any] = deque(maxlen=depth)
         self._lock = threading.Lock()
@@ -132,22 +138,30 @@ class LocalPublisher:
         self._bus = bus
         self.msg_type = msg_type
         self._topic = bus.topic(publisher.topic_name)
+        self._serialize = serializer_for(msg_type)
 
     def publish(self, msg: Any) -> None:
         """Deliver ``msg`` (which the caller must not modify afterwards) to every subscriber.
 
-        Serialised bytes (the player's) go to DDS as they are and are deserialised for the
-        in-process subscribers."""
+        Serialised bytes (the player's) go to DDS and to raw subscribers as they are and are
+        deserialised for the other in-process subscribers; a message object is serialised once
+        for the raw subscribers."""
         if self.dds.get_subscription_count():
             self.dds.publish(msg)
         subscribers = self._topic.subscribers
         if not subscribers:
             return
-        if isinstance(msg, bytes):
-            msg = deserialize_message(msg, self.msg_type)
+        data = msg if isinstance(msg, bytes) else None
+        if data is not None and not all(s.raw for s in subscribers):
+            msg = deserialize_message(data, self.msg_type)
         on_executor_thread = threading.get_ident() == self._bus.executor_thread
         for subscriber in subscribers:
-            subscriber.deliver(msg, on_executor_thread)
+            if subscriber.raw:
+                if data is None:
+                    data = self._serialize(msg)
+                subscriber.deliver(data, on_executor_thread)
+            else:
+                subscriber.deliver(msg, on_executor_thread)
 
     def get_subscription_count(self) -> int:
         """Matched DDS subscriptions plus in-process ones."""
@@ -157,6 +171,17 @@ class LocalPublisher:
         return getattr(self.dds, name)
 
 
+class _Waiting(NamedTuple):
+    """A DDS subscription that moves to the bus when an in-process publisher of its type appears."""
+
+    node: Node
+    msg_type: type
+    callback: Callable[[Any], None]
+    qos: QoSProfile
+    handle: Subscription
+    raw: bool
+
+
 @dataclass
 class _Topic:
     """What the bus knows of one fully qualified topic name."""
@@ -164,8 +189,8 @@ class _Topic:
     #: in-process publishers: (node, msg_type), one entry per publisher
     publishers: list[tuple[Node, type]] = field(default_factory=list)
     subscribers: tuple[LocalSubscription, ...] = ()
-    #: DDS subscriptions made before an in-process publisher appeared: (node, msg_type, callback, qos, handle).
-    waiting: list[tuple[Node, type, Callable[[Any], None], QoSProfile, Subscription]] = field(default_factory=list)
+    #: DDS subscriptions made before an in-process publisher appeared
+    waiting: list[_Waiting] = field(default_factory=list)
 
 
 class LocalBus:
@@ -217,28 +242,29 @@ class LocalBus:
         """Wrap ``publisher``; DDS subscriptions already waiting for this topic move to the bus."""
         entry = self.topic(publisher.topic_name)
         entry.publishers.append((node, msg_type))
-        for waiting in [w for w in entry.waiting if w[1] is msg_type]:
+        for waiting in [w for w in entry.waiting if w.msg_type is msg_type]:
             entry.waiting.remove(waiting)
-            owner, kind, callback, qos, handle = waiting
-            owner.destroy_subscription(handle)
-            self._add_subscriber(entry, LocalSubscription(self, owner, kind, publisher.topic_name, callback,
-                                                          _depth(qos)))
+            waiting.node.destroy_subscription(waiting.handle)
+            self._add_subscriber(entry, LocalSubscription(self, waiting.node, msg_type, publisher.topic_name,
+                                                          waiting.callback, _depth(waiting.qos), waiting.raw))
         return LocalPublisher(self, node, publisher, msg_type)
 
     def subscribe(self, node: Node, msg_type: type, topic: str, callback: Callable[[Any], None],
-                  qos: QoSProfile, make_dds: Callable[[], Subscription]) -> LocalSubscription | Subscription:
+                  qos: QoSProfile, make_dds: Callable[[], Subscription],
+                  raw: bool = False) -> LocalSubscription | Subscription:
         """An in-process subscriber when an in-process publisher of ``msg_type`` serves ``topic``
         (fully qualified); else the DDS subscription ``make_dds()`` (moved to the bus later if a
-        publisher appears), or always DDS for a transient-local subscription."""
+        publisher appears), or always DDS for a transient-local subscription. ``raw``: the
+        callback takes the serialised message."""
         entry = self.topic(topic)
         if qos.durability is DurabilityPolicy.TRANSIENT_LOCAL:
             return make_dds()
         if any(kind is msg_type for _, kind in entry.publishers):
-            local = LocalSubscription(self, node, msg_type, topic, callback, _depth(qos))
+            local = LocalSubscription(self, node, msg_type, topic, callback, _depth(qos), raw)
             self._add_subscriber(entry, local)
             return local
         handle = make_dds()
-        entry.waiting.append((node, msg_type, callback, qos, handle))
+        entry.waiting.append(_Waiting(node, msg_type, callback, qos, handle, raw))
         return handle
 
     def unsubscribe(self, subscription: LocalSubscription | Subscription) -> None:
@@ -247,7 +273,7 @@ class LocalBus:
         with self._lock:
             for entry in self._topics.values():
                 entry.subscribers = tuple(s for s in entry.subscribers if s is not subscription)
-                entry.waiting = [w for w in entry.waiting if w[4] is not subscription]
+                entry.waiting = [w for w in entry.waiting if w.handle is not subscription]
 
     def retract(self, publisher: LocalPublisher) -> None:
         """Forget ``publisher`` (being destroyed): later subscriptions to a topic it alone served use
@@ -261,7 +287,7 @@ class LocalBus:
         with self._lock:
             for entry in self._topics.values():
                 entry.subscribers = tuple(s for s in entry.subscribers if s.node is not node)
-                entry.waiting = [w for w in entry.waiting if w[0] is not node]
+                entry.waiting = [w for w in entry.waiting if w.node is not node]
                 entry.publishers = [p for p in entry.publishers if p[0] is not node]
 
     def _add_subscriber(self, entry: _Topic, subscriber: LocalSubscription) -> None:

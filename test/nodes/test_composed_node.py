@@ -2,7 +2,7 @@
 
 The real process composes the recorder too, under the events executor: its callbacks take no
 ``MessageInfo`` (which that executor cannot deliver), so it records the other composed nodes'
-topics and closes its bag on either signal.
+topics (in-process: the bus hands it each message's CDR bytes) and closes its bag on either signal.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import pytest
 import yaml
 from ros_testing import PYTHON, ProcessGroup, probe_messages, ros_environment, wait_for
 
+from softinduct_ros.bags.cdr import decode_scan
 from softinduct_ros.bags.reader import BagReader
 from softinduct_ros.nodes.calibration import CalibrationNode
 from softinduct_ros.nodes.composed import ExecutorKind, node_factories, parse_arguments
@@ -84,6 +85,10 @@ def test_composed_nodes_talk_to_each_other_and_other_processes_and_stop_cleanly(
         group.close()
     with BagReader(tmp_path / "bag") as bag:
         counts = {name: topic.message_count for name, topic in bag.topics.items()}
-        log_times = [m.log_time_ns for m in bag.messages() if m.topic == "/inductance"]
+        scans = [(m.log_time_ns, decode_scan(m.data)) for m in bag.messages() if m.topic == "/inductance"]
     assert counts.get("/inductance", 0) > 100 and counts.get("/actuator_lengths", 0) > 100, counts
+    log_times = [log_time for log_time, _ in scans]
     assert log_times == sorted(log_times)
+    # recorded in-process: the bytes are the reader's messages, serialised by the bus
+    assert all(scan.channel_names == ["muscle_1", "muscle_2"] for _, scan in scans)
+    assert all(scan.inductance_h.tolist() == pytest.approx([4.0e-6, 5.0e-6], rel=1e-3) for _, scan in scans)

@@ -190,6 +190,51 @@ def test_serialized_bytes_reach_in_process_subscribers_as_messages(graph: _Graph
     assert received == ["replayed"]
 
 
+def test_a_raw_subscriber_gets_the_cdr_bytes_serialised_once_for_all_raw_subscribers(
+        graph: _Graph, monkeypatch: pytest.MonkeyPatch) -> None:
+    graph.bus.bind(graph.executor)
+    publisher = graph.node("talker").create_publisher(String, "/text", 10)
+    spy = _SpyPublish(publisher)
+    raw_a: list[bytes] = []
+    raw_b: list[bytes] = []
+    objects: list[Any] = []
+    graph.node("recorder_a").create_subscription(String, "/text", raw_a.append, 10, raw=True)
+    graph.node("recorder_b").create_subscription(String, "/text", raw_b.append, 10, raw=True)
+    listener = graph.node("listener")
+    listener.create_subscription(String, "/text", objects.append, 10)
+    calls: list[Any] = []
+    real = publisher._serialize
+    monkeypatch.setattr(publisher, "_serialize", lambda m: calls.append(m) or real(m))
+    msg = String(data="recorded")
+    publisher.publish(msg)
+    assert raw_a == raw_b == [serialize_message(msg)] and raw_a[0] is raw_b[0]
+    assert objects == [msg] and objects[0] is msg
+    assert calls == [msg] and spy.writes == 0
+    assert _dds_subscriptions(listener, "/text") == 0
+
+
+def test_serialized_bytes_reach_raw_subscribers_as_they_are(graph: _Graph) -> None:
+    graph.bus.bind(graph.executor)
+    publisher = graph.node("player").create_publisher(String, "/text", 10)
+    raw: list[bytes] = []
+    graph.node("recorder").create_subscription(String, "/text", raw.append, 10, raw=True)
+    data = serialize_message(String(data="replayed"))
+    publisher.publish(data)
+    assert raw == [data] and raw[0] is data
+
+
+def test_a_raw_subscription_made_before_its_publisher_moves_to_the_bus_and_stays_raw(graph: _Graph) -> None:
+    graph.bus.bind(graph.executor)
+    raw: list[bytes] = []
+    recorder = graph.node("recorder")
+    recorder.create_subscription(String, "/text", raw.append, 10, raw=True)
+    assert _dds_subscriptions(recorder, "/text") == 1
+    publisher = graph.node("talker").create_publisher(String, "/text", 10)
+    assert _dds_subscriptions(recorder, "/text") == 0
+    publisher.publish(String(data="late"))
+    assert raw == [serialize_message(String(data="late"))]
+
+
 def test_a_destroyed_node_and_a_destroyed_subscription_get_nothing_more(graph: _Graph) -> None:
     graph.bus.bind(graph.executor)
     publisher = graph.node("talker").create_publisher(Int32, "/numbers", 10)
