@@ -95,6 +95,9 @@ class Deployment(enum.Enum):
     #: the sensing-to-valve chain in one process; plant_sim, reference, recorder apart
     #: (launch/revolute_sim_composed.launch.yaml)
     COMPOSED = "composed"
+    #: every node of the graph (plant_sim, reference and recorder too) in one composed process
+    #: (launch/revolute_sim_all_in_one.launch.yaml)
+    ALL_IN_ONE = "all_in_one"
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,8 @@ class GraphConfig:
         intra_process: composed groups deliver between their nodes in-process (``--intra-process
             auto``; off: through DDS, the baseline).
         observer: who records the chain's arrivals (the recorder needs ``recorder``).
+        switch_interval_s: the composed processes' GIL switch interval (``--switch-interval-s``;
+            None: the executable's default).
     """
 
     deployment: Deployment = Deployment.COMPOSED
@@ -127,6 +132,7 @@ class GraphConfig:
     recorder: bool = True
     intra_process: bool = True
     observer: Observer = Observer.RECORDER
+    switch_interval_s: float | None = None
     label: str = field(default="", compare=False)
 
     @property
@@ -137,10 +143,12 @@ class GraphConfig:
         control = "per estimate" if self.control_rate_hz == 0 else f"{self.control_rate_hz:g} Hz"
         valve = f"{self.valve_rate_hz:g} Hz" + (" + on set-point" if self.publish_on_setpoint else "")
         executor = "" if self.deployment is Deployment.PER_PROCESS else f"/{self.executor}"
-        if self.deployment is Deployment.COMPOSED and not self.intra_process:
+        if self.deployment in (Deployment.COMPOSED, Deployment.ALL_IN_ONE) and not self.intra_process:
             executor += " via DDS"
         if self.observer is Observer.PROBE:
             executor += ", probe on every chain topic"
+        if self.switch_interval_s is not None:
+            executor += f", GIL switch {self.switch_interval_s * 1e3:g} ms"
         return (f"{self.deployment.value}{executor}, sense {self.sense_rate_hz:g} Hz, control {control}, "
                 f"valves {valve}")
 
@@ -149,6 +157,8 @@ class GraphConfig:
         nodes = [n for n in GRAPH_NODES if self.recorder or n != "recorder"]
         if self.deployment in (Deployment.PER_PROCESS, Deployment.PER_PROCESS_COMPOSED):
             return [[n] for n in nodes]
+        if self.deployment is Deployment.ALL_IN_ONE:
+            return [nodes]
         apart = ("plant_sim", "reference", "recorder")
         return [[n for n in nodes if n not in apart]] + [[n] for n in nodes if n in apart]
 
@@ -176,8 +186,10 @@ def _command(group: Sequence[str], config: GraphConfig, params_file: Path) -> li
     alone = config.deployment is Deployment.COMPOSED and len(group) == 1
     if config.deployment is Deployment.PER_PROCESS or alone or list(group) == ["recorder"]:
         return [sys.executable, "-m", f"softinduct_ros.nodes.{group[0]}", *ros_args]
+    switch = [] if config.switch_interval_s is None else ["--switch-interval-s", str(config.switch_interval_s)]
     return [sys.executable, "-m", "softinduct_ros.nodes.composed", "--nodes", ",".join(group),
-            "--executor", config.executor, "--intra-process", "auto" if config.intra_process else "off", *ros_args]
+            "--executor", config.executor, "--intra-process", "auto" if config.intra_process else "off", *switch,
+            *ros_args]
 
 
 def ros_environment() -> dict[str, str]:
@@ -273,7 +285,8 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
     labels = ["+".join(group) for group in groups]
     for label, group in zip(labels, groups, strict=True):
         procs.start(label, _command(group, config, params))
-    watched, ready = ("probe", "first /valve_command") if probe else ("recorder", "recording /valve_command")
+    recorder_label = next((label for label, group in zip(labels, groups, strict=True) if "recorder" in group), "")
+    watched, ready = ("probe", "first /valve_command") if probe else (recorder_label, "recording /valve_command")
     try:
         if not _wait_for_text(procs, watched, ready, startup_timeout_s):
             raise RuntimeError(f"graph {config.name}: no /valve_command within {startup_timeout_s} s "

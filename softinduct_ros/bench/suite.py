@@ -75,6 +75,7 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "composed_events": base,
         "composed_single": replace(base, executor="single"),
         "composed_events_dds": replace(base, intra_process=False),  # baseline: no in-process delivery
+        "all_in_one_events": replace(base, deployment=Deployment.ALL_IN_ONE),  # every node in one process
         "per_process": replace(base, deployment=Deployment.PER_PROCESS),
         "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
         "per_process_250hz_on_setpoint": seed,
@@ -83,8 +84,12 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         # revolute_sim.yaml's rates (sense 500 Hz, control 250 Hz): the launch files' default deployment
         "launch_per_process_500hz": replace(seed, sense_rate_hz=500.0),
         "launch_composed_500hz": replace(base, sense_rate_hz=500.0, control_rate_hz=250.0),
+        "launch_all_in_one_500hz": replace(base, deployment=Deployment.ALL_IN_ONE, sense_rate_hz=500.0,
+                                           control_rate_hz=250.0),  # launch/revolute_sim_all_in_one.launch.yaml
     }
     if not options.quick or options.graph_keys:
+        # baseline: Python's own GIL switch interval (5 ms) instead of the composed executable's 0.5 ms
+        configs["all_in_one_events_switch_5ms"] = replace(configs["all_in_one_events"], switch_interval_s=0.005)
         configs["composed_multi"] = replace(base, executor="multi")
         configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
@@ -101,9 +106,9 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     return configs
 
 
-_BEST_CANDIDATES = ("composed_events", "composed_single", "composed_events_dds", "composed_multi", "per_process",
-                    "per_process_single")
-_LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz")
+_BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_switch_5ms", "composed_events", "composed_single",
+                    "composed_events_dds", "composed_multi", "per_process", "per_process_single")
+_LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz")
 
 
 def figure(name: str, value: float, unit: str, config: str, baseline: float | None = None,

@@ -55,7 +55,8 @@ class GraphExperiment:
         seed: noise seed of the sweep and of the plant.
         deployment: ``composed`` (reader, calibration, estimator, controller and pneumatics in one
             process under EventsExecutor; plant, reference and recorder in their own: the measured
-            default, docs/performance.md) or ``processes`` (every node its own process).
+            default, docs/performance.md), ``all_in_one`` (every node in one process) or
+            ``processes`` (every node its own process).
     """
 
     bed: BedKind = BedKind.REVOLUTE
@@ -67,6 +68,10 @@ class GraphExperiment:
     output_dir: Path = Path("bags")
     seed: int = 0
     deployment: str = "composed"
+
+
+#: deployment -> launch file suffix (``launch/<bed>_sim<suffix>.launch.yaml``)
+_LAUNCH_SUFFIX = {"composed": "_composed", "all_in_one": "_all_in_one", "processes": ""}
 
 
 def _share() -> Path:
@@ -109,7 +114,7 @@ def run_graph_experiment(run: GraphExperiment) -> dict[str, Any]:
     Raises:
         ExperimentError: the bed has no graph launch file, or the launch failed.
     """
-    suffix = "_composed" if run.deployment == "composed" else ""
+    suffix = _LAUNCH_SUFFIX[run.deployment]
     launch_file = _share() / "launch" / f"{run.bed.value}_sim{suffix}.launch.yaml"
     base = _share() / "config" / f"{run.bed.value}_sim.yaml"
     if not launch_file.is_file() or not base.is_file():
@@ -157,9 +162,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--recalibrate", action="store_true",
                         help="fit the calibration from new simulated sweeps for this run (several minutes)")
     parser.add_argument("--output-dir", type=Path, default=Path("bags"), metavar="DIR")
-    parser.add_argument("--deployment", default="composed", choices=("composed", "processes"),
+    parser.add_argument("--deployment", default="composed", choices=tuple(_LAUNCH_SUFFIX),
                         help="composed: the sensing/control chain in one process (default, measured faster); "
-                             "processes: every node its own process")
+                             "all_in_one: every node in one process; processes: every node its own process")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=_run)

@@ -17,6 +17,11 @@ processes still see every topic. A composed node hears a topic that another comp
 publishes from that node only (a set-point injected from outside does not reach it); use
 ``--intra-process off`` for the plain DDS behaviour.
 
+Nodes with their own threads (the reader's acquisition, the plant's integration) share the GIL
+with the executor thread; ``--switch-interval-s`` (default 0.5 ms, Python's is 5 ms) bounds how
+long such a thread waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
+parameter files (what a launch file's per-node inline values do for a node in its own process).
+
 Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
 choice: one C++ event queue instead of rebuilding a wait set per callback), ``single``
 (``SingleThreadedExecutor``) or ``multi`` (``MultiThreadedExecutor``). The process stops
@@ -38,8 +43,17 @@ from rclpy.experimental import EventsExecutor
 
 from softinduct_ros.nodes.runtime import NodeFactory, run_nodes
 
-__all__ = ["NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory", "main", "node_factories",
+__all__ = ["DEFAULT_SWITCH_INTERVAL_S", "NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory", "main", "node_factories",
            "parse_arguments"]
+
+#: GIL switch interval of the composed process, s (Python's default: 0.005 s). The reader's
+#: acquisition thread and the plant's integration thread wait for the GIL while the executor
+#: thread runs callbacks; with 5 ms they woke late and the whole graph in one process sensed
+#: 511 scans/s of 1000, with 0.5 ms 802 (docs/performance.md, the all-in-one deployment).
+DEFAULT_SWITCH_INTERVAL_S = 0.0005
+
+#: An empty ``--param`` value, as the YAML empty string rcl parses values with.
+_EMPTY = "''"
 
 #: Composable nodes: name -> (module, class). The name is the node's default name.
 NODE_CLASSES: dict[str, tuple[str, str]] = {
@@ -95,6 +109,15 @@ class ComposedArguments(NamedTuple):
     names: list[str]
     executor: ExecutorKind
     intra_process: bool
+    switch_interval_s: float
+    #: ``(node, parameter, value)`` overrides for single nodes (``--param``), applied last
+    overrides: tuple[tuple[str, str, str], ...] = ()
+
+    def ros_arguments(self) -> list[str]:
+        """The ``--param`` overrides as node-scoped rcl rules (``-p node:name:=value``) that come after
+        the parameter files of the command line, so they take precedence over them."""
+        rules = [arg for node, name, value in self.overrides for arg in ("-p", f"{node}:{name}:={value or _EMPTY}")]
+        return ["--ros-args", *rules] if rules else []
 
 
 def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
@@ -107,7 +130,15 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
     parser.add_argument("--executor", default=ExecutorKind.EVENTS.value, choices=[k.value for k in ExecutorKind])
     parser.add_argument("--intra-process", default="auto", choices=["auto", "on", "off"],
                         help="deliver between the composed nodes in-process (auto: unless --executor multi)")
+    parser.add_argument("--switch-interval-s", type=float, default=DEFAULT_SWITCH_INTERVAL_S,
+                        help="how long a thread may hold the GIL while another waits (sys.setswitchinterval; "
+                             f"default {DEFAULT_SWITCH_INTERVAL_S:g} s, Python's own 0.005 s)")
+    parser.add_argument("--param", action="append", default=[], metavar="NODE:NAME:=VALUE",
+                        help="set one parameter of one composed node, over its parameter files (repeatable; "
+                             "a launch file's per-node settings; -p name:=value would apply to every node)")
     parsed = parser.parse_args(own)
+    if not 1e-5 <= parsed.switch_interval_s <= 1.0:
+        parser.error(f"--switch-interval-s {parsed.switch_interval_s:g}: give a value in [1e-05, 1] s")
     names = [name.strip() for name in parsed.nodes.split(",") if name.strip()]
     if not names:
         parser.error("--nodes: give at least one node")
@@ -116,19 +147,33 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
         parser.error("--intra-process on needs a single-threaded executor (--executor events or single): "
                      "in-process callbacks run on the thread that spins")
     intra = parsed.intra_process == "on" or (parsed.intra_process == "auto" and kind is not ExecutorKind.MULTI)
-    return ComposedArguments(names, kind, intra)
+    overrides = tuple(_override(rule, names, parser) for rule in parsed.param)
+    return ComposedArguments(names, kind, intra, parsed.switch_interval_s, overrides)
+
+
+def _override(rule: str, names: Sequence[str], parser: argparse.ArgumentParser) -> tuple[str, str, str]:
+    """``NODE:NAME:=VALUE`` -> (node, name, value); the node must be one of ``names``."""
+    target, separator, value = rule.partition(":=")
+    node, colon, name = target.partition(":")
+    if not separator or not colon or not node or not name:
+        parser.error(f"--param {rule}: write NODE:NAME:=VALUE (e.g. plant_sim:seed:=3)")
+    if node not in names:
+        parser.error(f"--param {rule}: node {node!r} is not composed here (--nodes {','.join(names)})")
+    return node, name, value
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto] [--ros-args ...]``."""
+    """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto]
+    [--switch-interval-s S] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
     args = list(sys.argv[1:] if argv is None else argv)
     parsed = parse_arguments(args)
+    sys.setswitchinterval(parsed.switch_interval_s)
     try:
         factories = node_factories(parsed.names)
     except ValueError as err:
         print(f"ERROR: {err}", file=sys.stderr)
         sys.exit(2)
-    sys.exit(run_nodes(factories, [sys.argv[0], *args], executor_factory(parsed.executor),
+    sys.exit(run_nodes(factories, [sys.argv[0], *args, *parsed.ros_arguments()], executor_factory(parsed.executor),
                        local_bus=parsed.intra_process))
 
 

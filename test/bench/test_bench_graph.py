@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from softinduct_ros.bench import graph
 from softinduct_ros.bench.graph import (
     CHAIN,
     Deployment,
@@ -81,3 +84,13 @@ def test_every_node_runs_exactly_once(deployment: Deployment) -> None:
 def test_composed_runs_the_chain_in_one_process() -> None:
     groups = GraphConfig(deployment=Deployment.COMPOSED).process_groups()
     assert ["ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics"] in groups
+
+
+def test_all_in_one_runs_every_node_in_one_composed_process_with_the_chosen_switch_interval(tmp_path: Path) -> None:
+    config = GraphConfig(deployment=Deployment.ALL_IN_ONE, switch_interval_s=0.005)
+    (group,) = config.process_groups()
+    command = graph._command(group, config, tmp_path / "params.yaml")
+    assert command[command.index("--nodes") + 1] == ",".join(graph.GRAPH_NODES)
+    assert command[command.index("--switch-interval-s") + 1] == "0.005"
+    assert "--switch-interval-s" not in graph._command(group, GraphConfig(deployment=Deployment.ALL_IN_ONE),
+                                                       tmp_path / "params.yaml")

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from launch_files_testkit import (
     LAUNCH_DIR,
     REQUIRED_ARGUMENTS,
@@ -55,6 +56,9 @@ def _values_for(node_name: str, node: NodeLaunch) -> dict[str, Any]:
             if key.lstrip("/") in (node_name, "**"):
                 values.update(flat_parameters(section.get("ros__parameters", {})))
     values.update({name: list(v) if isinstance(v, tuple) else v for name, v in node.parameters})
+    if node.executable.name == "composed":  # --param NODE:NAME:=VALUE, parsed as rcl parses -p values
+        values.update({name: yaml.safe_load(value) if value else "" for target, name, value
+                       in parse_arguments(node.arguments).overrides if target == node_name})
     return values
 
 

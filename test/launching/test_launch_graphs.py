@@ -42,7 +42,7 @@ def _peak_valve_pa(bag: Path) -> float:
         return max(max(msg.pressure_pa) for _, msg in reader.decoded(["/valve_command"]))
 
 
-@pytest.mark.parametrize("use", ["continuum_sim", "bellows_sim"])
+@pytest.mark.parametrize("use", ["continuum_sim", "bellows_sim", "revolute_sim_all_in_one"])
 def test_simulated_graph_commands_pressure_and_tracks_the_reference(
         use: str, processes: ProcessGroup, tmp_path: Path) -> None:
     launcher = _launch(processes, f"{use}.launch.yaml", "steps:=1", "step_duration_s:=6.0",
@@ -53,7 +53,7 @@ def test_simulated_graph_commands_pressure_and_tracks_the_reference(
     assert _peak_valve_pa(bag) > 20e3
     estimate = estimate[np.all(np.isfinite(estimate), axis=1)]  # invalid (NaN) until the loop engages
     assert len(estimate) > 10
-    # Both beds start straight (0 rad) and step away from it: the estimate must end nearer the
+    # Every bed starts straight (0 rad) and steps away from it: the estimate must end nearer the
     # reference than half the step (loose: one short step on a possibly loaded machine).
     step = np.linalg.norm(reference)
     assert step > 0.1

@@ -17,14 +17,40 @@ from ros_testing import PYTHON, ProcessGroup, probe_messages, ros_environment, w
 from softinduct_ros.bags.cdr import decode_scan
 from softinduct_ros.bags.reader import BagReader
 from softinduct_ros.nodes.calibration import CalibrationNode
-from softinduct_ros.nodes.composed import ExecutorKind, node_factories, parse_arguments
+from softinduct_ros.nodes.composed import DEFAULT_SWITCH_INTERVAL_S, ExecutorKind, node_factories, parse_arguments
 from softinduct_ros.nodes.ldc1614_reader import Ldc1614ReaderNode
 
 
 def test_arguments_before_ros_args_choose_nodes_and_executor() -> None:
-    names, kind, intra = parse_arguments(["--nodes", "ldc1614_reader,calibration", "--executor", "single",
-                                          "--ros-args", "--params-file", "x.yaml", "--intra-process", "off"])
-    assert names == ["ldc1614_reader", "calibration"] and kind is ExecutorKind.SINGLE and intra
+    parsed = parse_arguments(["--nodes", "ldc1614_reader,calibration", "--executor", "single",
+                              "--ros-args", "--params-file", "x.yaml", "--intra-process", "off"])
+    assert parsed.names == ["ldc1614_reader", "calibration"] and parsed.executor is ExecutorKind.SINGLE
+    assert parsed.intra_process and parsed.switch_interval_s == DEFAULT_SWITCH_INTERVAL_S
+    assert parsed.overrides == () and parsed.ros_arguments() == []
+
+
+def test_param_sets_one_node_parameter_after_the_parameter_files() -> None:
+    parsed = parse_arguments(["--nodes", "plant_sim,recorder", "--param", "plant_sim:seed:=3",
+                              "--param", "recorder:bag_name:=", "--ros-args", "--params-file", "x.yaml"])
+    assert parsed.overrides == (("plant_sim", "seed", "3"), ("recorder", "bag_name", ""))
+    assert parsed.ros_arguments() == ["--ros-args", "-p", "plant_sim:seed:=3", "-p", "recorder:bag_name:=''"]
+
+
+@pytest.mark.parametrize(("rule", "reason"), [
+    ("seed:=3", "write NODE:NAME:=VALUE"), ("plant_sim:seed", "write NODE:NAME:=VALUE"),
+    ("controller:rate_hz:=5", "node 'controller' is not composed here")])
+def test_a_malformed_param_or_one_for_another_node_is_refused(
+        rule: str, reason: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        parse_arguments(["--nodes", "plant_sim", "--param", rule])
+    assert reason in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", ["0", "2"])
+def test_a_switch_interval_outside_its_range_is_refused(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        parse_arguments(["--nodes", "plant_sim", "--switch-interval-s", value])
+    assert "give a value in [1e-05, 1] s" in capsys.readouterr().err
 
 
 def test_events_is_the_default_executor() -> None:
