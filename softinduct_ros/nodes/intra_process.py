@@ -291,5 +291,7 @@ class LocalBus:
                 entry.publishers = [p for p in entry.publishers if p[0] is not node]
 
     def _add_subscriber(self, entry: _Topic, subscriber: LocalSubscription) -> None:
+        """Add ``subscriber``; raw ones (recorders) come after the others, so a publish reaches the
+        next node of the chain before it is recorded."""
         with self._lock:
-            entry.subscribers = (*entry.subscribers, subscriber)
+            entry.subscribers = tuple(sorted((*entry.subscribers, subscriber), key=lambda s: s.raw))

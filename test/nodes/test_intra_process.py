@@ -213,6 +213,16 @@ def test_a_raw_subscriber_gets_the_cdr_bytes_serialised_once_for_all_raw_subscri
     assert _dds_subscriptions(listener, "/text") == 0
 
 
+def test_a_publish_reaches_the_other_subscribers_before_the_raw_ones(graph: _Graph) -> None:
+    graph.bus.bind(graph.executor)
+    publisher = graph.node("talker").create_publisher(String, "/text", 10)
+    order: list[str] = []
+    graph.node("recorder").create_subscription(String, "/text", lambda _d: order.append("raw"), 10, raw=True)
+    graph.node("listener").create_subscription(String, "/text", lambda _m: order.append("message"), 10)
+    publisher.publish(String(data="x"))
+    assert order == ["message", "raw"]
+
+
 def test_serialized_bytes_reach_raw_subscribers_as_they_are(graph: _Graph) -> None:
     graph.bus.bind(graph.executor)
     publisher = graph.node("player").create_publisher(String, "/text", 10)
