@@ -1,19 +1,19 @@
 # softinduct simulate continuum --calibrate-to (seed 0): fitted on the simulated calibration sweep, verified on the verification sweep (seed 1).
-# verification length_rms_m: 5.68843e-05
-# verification angle_rms_rad: 0.000434253
+# verification length_rms_m: 5.81579e-05
+# verification angle_rms_rad: 0.000500766
 # continuum: seed k_c; a_cp, b_cp fitted (Eq 5.13)
 joint_estimator:
   ros__parameters:
     continuum_coefficients:
-    - 793064.529240546
-    - -1022930.0900080913
-    - 0.7015290262891082
+    - 780226.6171828655
+    - -1036245.4157495728
+    - 0.7813164681843986
     continuum_max_inductance_h:
-    - 3.4691016191711464e-06
-    - 3.634685430951108e-06
+    - 3.437256926175869e-06
+    - 3.6132998670434145e-06
     continuum_min_inductance_h:
-    - 2.455642949499674e-06
-    - 2.6289262999175215e-06
+    - 2.478209266934167e-06
+    - 2.661910073014734e-06
     input_names:
     - muscle_1
     - muscle_2
@@ -23,8 +23,8 @@ joint_estimator:
 controller:
   ros__parameters:
     continuum:
-      angle_offset_rad: -0.06806743580261172
-      angle_per_pressure_rad_per_pa: 1.0102238309177753e-05
+      angle_offset_rad: -0.11239508146894252
+      angle_per_pressure_rad_per_pa: 1.0403286384560011e-05
       rate_gain_per_s: 5.0
     mode: continuum_rate
     rate_hz: 250.0
@@ -46,15 +46,15 @@ calibration:
     - muscle_1
     - muscle_2
     max_inductance_h:
-    - 3.4691016191711464e-06
-    - 3.634685430951108e-06
+    - 3.437256926175869e-06
+    - 3.6132998670434145e-06
     min_inductance_h:
-    - 2.455642949499674e-06
-    - 2.6289262999175215e-06
+    - 2.478209266934167e-06
+    - 2.661910073014734e-06
     offset_m:
-    - 0.3361933822766286
-    - 0.3365398960685793
+    - 0.33618952223307647
+    - 0.33655804949668516
     range_margin_fraction: 0.02
     slope_m_per_h:
-    - -15145.3208604654
-    - -15256.852071511486
+    - -15144.632340712362
+    - -15263.186896157928

@@ -11,14 +11,30 @@ resisted by the spine's bending stiffness ``EI / s``, viscous damping and fricti
 
     J alpha'' = r_c (F1(P1, l1) - F2(P2, l2)) - (EI / s) alpha - c alpha' - M_f
 
-``F_i`` is the muscle tension of :mod:`softinduct_ros.sim.muscle` (Table 5.2 fits; their
-asymmetry gives the seed's nonzero ``b_cp``), ``M_f`` a play-type friction moment
-(:mod:`friction`) whose sliding limit grows with the muscle tensions (braid-on-bladder and
-spine-tie friction, ``mu_f r_c (F1 + F2) + M_0``). The friction produces the pressure-angle
-hysteresis of Fig 5.15. ``mu_f = 0.2`` and ``M_0 = 0.06 N m`` were chosen so that a linear fit of
-angle on the measured pressure difference over the §5.3.2 calibration ramps (+/-0.1 MPa, five
-times in ten minutes) has R^2 ~ 0.82 with a slope ~ 580 deg/MPa (seed, Table 5.4: 0.826 and
-597 deg/MPa); ``softinduct_ros.bench.sim`` reports the values of the current build.
+``F_i`` is the muscle tension of :mod:`softinduct_ros.sim.muscle` for the bed's muscles
+(:data:`SEED_CONTINUUM_MUSCLES`, below; their asymmetry gives a nonzero ``b_cp``), ``M_f`` a
+play-type friction moment (:mod:`friction`) whose sliding limit grows with the muscle tensions
+(braid-on-bladder and spine-tie friction, ``mu_f r_c (F1 + F2) + M_0``). The friction produces
+the pressure-angle hysteresis of Fig 5.15.
+
+The muscles are Table 5.2's two actuators with their onset of tension at ``P_th = 0.05 MPa``:
+§5.3.2 chose ``P_base = 0.05 MPa`` "to roughly correspond to the onset of actuator motion under
+no-load conditions", and Eq 5.5 with Table 5.2 itself gives zero force at full length
+(``eps = 0``, the straight spine) at 46.9 and 48.1 kPa. With ``P_th`` fixed there, ``eta`` and
+``k`` are refitted by least squares to Table 5.2 over its calibration domain as in
+:mod:`~softinduct_ros.sim.muscle` (RMS / max deviation on a 22 x 21 grid of the domain 4.7 / 13.5 N
+and 7.7 / 20.5 N, against 4.1 / 12.4 N and 6.2 / 17.0 N with the free ``P_th`` of 64.8 / 70.4 kPa;
+within Table 5.2's scatter, R^2 = 0.66 / 0.87). The free fit put the onset 15-20 kPa above ``P_base``, so every
+``|Delta P|`` below that was a dead band in which Eq 5.12's pressures moved nothing, unlike the
+seed's bed. The seed gives neither ``k_stop`` nor the friction: ``k_stop = 4.1 kN/m``,
+``mu_f = 0.2`` and ``M_0 = 0.07 N m`` were identified so that a linear fit of angle on the
+measured pressure difference over the §5.3.2 calibration ramps (+/-0.1 MPa, five times in ten
+minutes) has R^2 = 0.825 and a slope of 596 deg/MPa (seed, Table 5.4: 0.826 and 597 deg/MPa);
+``softinduct_ros.bench.sim`` reports the values of the current build. The offset is -6.4 deg
+(seed +3.45 deg; which of the seed's muscles is "1" on this bed is not stated). The pre-sliding
+stiffness (20 N m/rad), ``J`` and ``c`` are not from the seed either; the closed-loop steady-state
+error depends on them strongly (stick-slip hunting of the integrating loop of Eqs 5.14-5.16),
+Table 5.4 hardly (R^2 0.833 / 0.852 and 589 / 573 deg/MPa at 5.6 / 2 N m/rad).
 
 Ground truth: a camera at 120 fps with pixel-level angle noise (§5.3.4). Pressures are limited to
 0.20 MPa (§5.3.4).
@@ -27,7 +43,7 @@ Ground truth: a camera at 120 fps with pixel-level angle noise (§5.3.4). Pressu
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,7 +58,9 @@ from softinduct_ros.sim.pneumatics import PneumaticConfig
 __all__ = [
     "SEED_CAMERA",
     "SEED_CONTINUUM_MAX_PRESSURE_PA",
+    "SEED_CONTINUUM_MUSCLES",
     "SEED_CONTINUUM_PNEUMATICS",
+    "SEED_CONTINUUM_THRESHOLD_PRESSURE_PA",
     "ContinuumConfig",
     "ContinuumManipulator",
 ]
@@ -51,6 +69,21 @@ __all__ = [
 SEED_CONTINUUM_MAX_PRESSURE_PA: float = 0.20e6
 #: 120 fps camera tracking two tip points (§5.3.4); 0.3 deg noise assumed.
 SEED_CAMERA = InstrumentConfig(rate_hz=120.0, noise_rms=math.radians(0.3))
+#: Onset of muscle tension on the continuum bed: ``P_base`` of §5.3.2 (module docstring), Pa.
+SEED_CONTINUUM_THRESHOLD_PRESSURE_PA: float = 0.05e6
+
+
+def _continuum_muscle(muscle: MuscleConfig, force_efficiency: float, end_effect_k: float) -> MuscleConfig:
+    """A Table 5.2 actuator refitted with ``P_th`` at the continuum bed's onset of motion."""
+    return replace(muscle, geometry=replace(muscle.geometry, end_effect_k=end_effect_k),
+                   force_efficiency=force_efficiency, threshold_pressure_pa=SEED_CONTINUUM_THRESHOLD_PRESSURE_PA,
+                   end_stop_stiffness_n_per_m=4100.0)
+
+
+#: Table 5.2's actuators 1 and 2 with ``P_th`` at the onset of motion, ``eta`` and ``k`` refitted to
+#: Table 5.2 with that ``P_th``, and the end stop identified from Table 5.4 (module docstring).
+SEED_CONTINUUM_MUSCLES: tuple[MuscleConfig, MuscleConfig] = (
+    _continuum_muscle(SEED_MUSCLE_1, 0.504, 1.366), _continuum_muscle(SEED_MUSCLE_2, 0.736, 1.539))
 SEED_CONTINUUM_PNEUMATICS = PneumaticConfig(
     max_pressure_pa=SEED_CONTINUUM_MAX_PRESSURE_PA, relief_pressure_pa=SEED_CONTINUUM_MAX_PRESSURE_PA + 10e3
 )
@@ -78,7 +111,7 @@ class ContinuumConfig:
         integration_step_s: longest internal step.
     """
 
-    muscles: tuple[MuscleConfig, MuscleConfig] = (SEED_MUSCLE_1, SEED_MUSCLE_2)
+    muscles: tuple[MuscleConfig, MuscleConfig] = SEED_CONTINUUM_MUSCLES
     spine_length_m: float = SEED_MUSCLE_1.rest_length_m
     spine_modulus_pa: float = 2.8e9
     spine_width_m: float = 0.025
@@ -87,7 +120,7 @@ class ContinuumConfig:
     tip_inertia_kg_m2: float = 3e-3
     damping_n_m_s: float = 0.03
     friction_coefficient: float = 0.2
-    friction_floor_n_m: float = 0.06
+    friction_floor_n_m: float = 0.07
     friction_stiffness_n_m_per_rad: float = 20.0
     angle_limit_rad: float = math.radians(120.0)
     camera: InstrumentConfig = SEED_CAMERA
@@ -126,14 +159,16 @@ class ContinuumManipulator(PneumaticBed):
     Args:
         config: the bed.
         seed: noise seed.
-        tables: prebuilt muscle tables (default: built from ``config``).
+        tables: prebuilt tables of ``config.muscles`` (tables of other muscles, e.g. the revolute
+            bed's, are not used: the bed builds its own).
     """
 
     def __init__(self, config: ContinuumConfig = ContinuumConfig(), seed: int | None = 0,
                  tables: MuscleTables | None = None) -> None:
         super().__init__(config.pneumatics, ("muscle_1", "muscle_2"), config.integration_step_s, seed)
         self.config = config
-        self.tables = tables or MuscleTables(config.muscles)
+        usable = tables is not None and tables.configs == tuple(config.muscles)
+        self.tables = tables if usable else MuscleTables(config.muscles)
         self.truth_names = ("alpha", "alpha_camera")
         straight = self.tables.table(np.full(2, config.spine_length_m))
         diameter = np.sqrt(4.0 * straight[1] / (math.pi * config.spine_length_m))

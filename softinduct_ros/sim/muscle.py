@@ -21,9 +21,10 @@ actuator 2  0.827  70.4 kPa  1.528  6.4 N / 15.7 N (range 1-207 N)
 
 (the seed's own fits have R^2 = 0.66 and 0.87, so these deviations are within its scatter).
 Beyond its rest length the braid and bladder resist stretching with ``k_stop``; the seed gives no
-value, and the default 3.5 kN/m was identified from the continuum manipulator's calibration
-slope (with it and the friction of :mod:`continuum`, the simulated §5.3.2 ramps give
-a_cp ~ 580 deg/MPa against the seed's 597, Table 5.4).
+value; the default 3.5 kN/m was first identified from the continuum manipulator's calibration
+slope (a_cp ~ 580 deg/MPa against the seed's 597, Table 5.4). The continuum bed now has its
+own muscles, refitted with their onset at P_base and k_stop = 4.1 kN/m
+(:data:`softinduct_ros.sim.continuum.SEED_CONTINUUM_MUSCLES`); the revolute bed keeps these.
 
 Coil inductance comes from :func:`softinduct_ros.models.braid.braid_inductance_table` for the
 seed's Ch III-IV sensor braid (8 fibers per family in series, 22 AWG, a = 0.42 mm, 1.346 mm

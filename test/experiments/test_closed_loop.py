@@ -180,3 +180,15 @@ def test_the_sensing_rate_can_match_a_graph_deployment() -> None:
     graph = sensing_config(ExperimentConfig(ControllerMode.REVOLUTE_PID, sensing_rate_hz=500.0))
     assert seed.sensing_rate_hz == 1000.0 and graph.sensing_rate_hz == 500.0  # §5.2.4: 1 kHz
     assert graph.tank_capacitance_f == seed.tank_capacitance_f
+
+
+@pytest.mark.slow
+def test_continuum_meets_the_seeds_figure_on_the_seeds_protocol() -> None:
+    """Issue criterion on the full §5.3 protocol (21 steps of 10 s, 5 s steady windows): Smart Braid
+    feedback <= 1.25 deg steady-state RMS (seed: 1.25 deg); feed-forward several times worse
+    (seed: 14.98 deg)."""
+    calibration = _calibration(BedKind.CONTINUUM)
+    feedback = _steady_deg(run_experiment(ExperimentConfig(ControllerMode.CONTINUUM_RATE), calibration))
+    feedforward = _steady_deg(run_experiment(ExperimentConfig(ControllerMode.CONTINUUM_FEEDFORWARD), calibration))
+    assert feedback <= 1.25
+    assert feedforward > 3.0 * feedback
