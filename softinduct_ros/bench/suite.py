@@ -88,8 +88,10 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
                                            control_rate_hz=250.0),  # launch/revolute_sim_all_in_one.launch.yaml
     }
     if not options.quick or options.graph_keys:
-        # baseline: Python's own GIL switch interval (5 ms) instead of the composed executable's 0.5 ms
-        configs["all_in_one_events_switch_5ms"] = replace(configs["all_in_one_events"], switch_interval_s=0.005)
+        # the GIL switch interval of the composed processes at 0.5 ms instead of Python's 5 ms
+        configs["all_in_one_events_switch_0_5ms"] = replace(configs["all_in_one_events"], switch_interval_s=0.0005)
+        configs["launch_all_in_one_500hz_switch_0_5ms"] = replace(configs["launch_all_in_one_500hz"],
+                                                                  switch_interval_s=0.0005)
         configs["composed_multi"] = replace(base, executor="multi")
         configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
@@ -106,9 +108,10 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     return configs
 
 
-_BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_switch_5ms", "composed_events", "composed_single",
+_BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_switch_0_5ms", "composed_events", "composed_single",
                     "composed_events_dds", "composed_multi", "per_process", "per_process_single")
-_LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz")
+_LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz",
+                      "launch_all_in_one_500hz_switch_0_5ms")
 
 
 def figure(name: str, value: float, unit: str, config: str, baseline: float | None = None,

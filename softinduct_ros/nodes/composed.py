@@ -18,8 +18,8 @@ publishes from that node only (a set-point injected from outside does not reach 
 ``--intra-process off`` for the plain DDS behaviour.
 
 Nodes with their own threads (the reader's acquisition, the plant's integration) share the GIL
-with the executor thread; ``--switch-interval-s`` (default 0.5 ms, Python's is 5 ms) bounds how
-long such a thread waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
+with the executor thread; ``--switch-interval-s`` (default Python's 5 ms) bounds how long such a
+thread waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
 parameter files (what a launch file's per-node inline values do for a node in its own process).
 
 Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
@@ -46,11 +46,12 @@ from softinduct_ros.nodes.runtime import NodeFactory, run_nodes
 __all__ = ["DEFAULT_SWITCH_INTERVAL_S", "NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory", "main", "node_factories",
            "parse_arguments"]
 
-#: GIL switch interval of the composed process, s (Python's default: 0.005 s). The reader's
-#: acquisition thread and the plant's integration thread wait for the GIL while the executor
-#: thread runs callbacks; with 5 ms they woke late and the whole graph in one process sensed
-#: 511 scans/s of 1000, with 0.5 ms 802 (docs/performance.md, the all-in-one deployment).
-DEFAULT_SWITCH_INTERVAL_S = 0.0005
+#: GIL switch interval of the composed process, s: Python's default. The reader's acquisition
+#: thread and the plant's integration thread wait for the GIL while the executor thread runs
+#: callbacks; 0.5 ms instead (same runs, every node in one process, quiet machine) sensed 20-27 %
+#: more scans at a saturating 1 kHz but with a 4x higher p99, and at 500 Hz cost 0.10 core more
+#: for the same p99 (docs/performance.md), so the default stays.
+DEFAULT_SWITCH_INTERVAL_S = 0.005
 
 #: An empty ``--param`` value, as the YAML empty string rcl parses values with.
 _EMPTY = "''"
@@ -132,7 +133,7 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
                         help="deliver between the composed nodes in-process (auto: unless --executor multi)")
     parser.add_argument("--switch-interval-s", type=float, default=DEFAULT_SWITCH_INTERVAL_S,
                         help="how long a thread may hold the GIL while another waits (sys.setswitchinterval; "
-                             f"default {DEFAULT_SWITCH_INTERVAL_S:g} s, Python's own 0.005 s)")
+                             f"default {DEFAULT_SWITCH_INTERVAL_S:g} s, Python's own)")
     parser.add_argument("--param", action="append", default=[], metavar="NODE:NAME:=VALUE",
                         help="set one parameter of one composed node, over its parameter files (repeatable; "
                              "a launch file's per-node settings; -p name:=value would apply to every node)")
