@@ -65,6 +65,8 @@ __all__ = [
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIG_DIR = REPO / "config"
+#: The nodes from scan to valve command.
+CHAIN_NODES = ("ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics")
 GRAPH_NODES = ("plant_sim", "ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics",
                "reference", "recorder")
 #: The measured chain, scan to valve command: (topic, type, best effort).
@@ -119,6 +121,8 @@ class GraphConfig:
         observer: who records the chain's arrivals (the recorder needs ``recorder``).
         switch_interval_s: the composed processes' GIL switch interval (``--switch-interval-s``;
             None: the executable's default).
+        realtime_priority: SCHED_FIFO priority of the processes of the sensing-to-valve chain
+            (``--realtime-priority``), the recorder 10 below, the plant and reference normal; 0: off.
     """
 
     deployment: Deployment = Deployment.COMPOSED
@@ -133,6 +137,7 @@ class GraphConfig:
     intra_process: bool = True
     observer: Observer = Observer.RECORDER
     switch_interval_s: float | None = None
+    realtime_priority: int = 0
     label: str = field(default="", compare=False)
 
     @property
@@ -149,8 +154,21 @@ class GraphConfig:
             executor += ", probe on every chain topic"
         if self.switch_interval_s is not None:
             executor += f", GIL switch {self.switch_interval_s * 1e3:g} ms"
+        if self.realtime_priority:
+            executor += f", chain SCHED_FIFO {self.realtime_priority} (recorder {self.recorder_priority})"
         return (f"{self.deployment.value}{executor}, sense {self.sense_rate_hz:g} Hz, control {control}, "
                 f"valves {valve}")
+
+    @property
+    def recorder_priority(self) -> int:
+        """The recorder's SCHED_FIFO priority: below the chain's, so that it never delays it (0: off)."""
+        return max(1, self.realtime_priority - 10) if self.realtime_priority else 0
+
+    def priority_of(self, group: Sequence[str]) -> int:
+        """The ``--realtime-priority`` of the process running ``group`` (0: normal scheduling)."""
+        if set(group) & set(CHAIN_NODES):
+            return self.realtime_priority
+        return self.recorder_priority if "recorder" in group else 0
 
     def process_groups(self) -> list[list[str]]:
         """Node names per process."""
@@ -180,7 +198,9 @@ def bench_parameters(config: GraphConfig, bag_dir: Path) -> dict[str, Any]:
 
 def _command(group: Sequence[str], config: GraphConfig, params_file: Path) -> list[str]:
     files = [CONFIG_DIR / f"{node}.yaml" for node in group] + [CONFIG_DIR / "revolute_sim.yaml", params_file]
-    ros_args = ["--ros-args", *[arg for path in files for arg in ("--params-file", str(path))]]
+    priority = config.priority_of(group)
+    ros_args = [*(["--realtime-priority", str(priority)] if priority else []),
+                "--ros-args", *[arg for path in files for arg in ("--params-file", str(path))]]
     # The recorder always runs its own console script (EventsExecutor since it takes no MessageInfo);
     # composed, the nodes left apart run their console scripts as in the composed launch file.
     alone = config.deployment is Deployment.COMPOSED and len(group) == 1

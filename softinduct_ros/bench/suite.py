@@ -81,6 +81,9 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "per_process_250hz_on_setpoint": seed,
         # the whole loop at the seed's control rate: sensing 250 Hz too, one control cycle per estimate
         "per_process_250hz_sensing": replace(seed, sense_rate_hz=250.0, control_rate_hz=0.0),
+        # the same with the chain under SCHED_FIFO 50 and the recorder at 40 (--realtime-priority)
+        "per_process_250hz_sensing_rt": replace(seed, sense_rate_hz=250.0, control_rate_hz=0.0,
+                                                realtime_priority=50),
         # revolute_sim.yaml's rates (sense 500 Hz, control 250 Hz): the launch files' default deployment
         "launch_per_process_500hz": replace(seed, sense_rate_hz=500.0),
         "launch_composed_500hz": replace(base, sense_rate_hz=500.0, control_rate_hz=250.0),
@@ -110,6 +113,9 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
 
 _BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_switch_0_5ms", "composed_events", "composed_single",
                     "composed_events_dds", "composed_multi", "per_process", "per_process_single")
+#: the seed's 250 Hz control loop with every node in its own process (the per-process target)
+_SEED_LOOP_CANDIDATES = ("per_process_250hz_fixed", "per_process_250hz_on_setpoint", "per_process_250hz_sensing",
+                         "per_process_250hz_sensing_rt")
 _LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz",
                       "launch_all_in_one_500hz_switch_0_5ms")
 
@@ -363,13 +369,14 @@ def _targets(runs: dict[str, dict[str, Any]], key: str | None, recorder_rate: fl
              "value": [best["e2e_lost_messages"], best["scan_rate_hz"]], "met": _lossless(best), "config": key},
             {"target": "whole graph <= 1 core", "value": best["graph_cpu_cores"],
              "met": best["graph_cpu_cores"] <= TARGETS["best_graph_cpu_cores"], "config": key}]
-    for seed_key in ("per_process_250hz_fixed", "per_process_250hz_on_setpoint"):
+    for seed_key in _SEED_LOOP_CANDIDATES:
         if seed_key in runs:
             run = runs[seed_key]
             met = run["e2e_latency_ms"]["p99"] <= TARGETS["per_process_250hz_e2e_p99_ms"] and _lossless(run)
-            targets.append({"target": "per process, 1 kHz sensing, 250 Hz control: e2e p99 <= 5 ms, zero loss",
-                            "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"]], "met": met,
-                            "config": seed_key})
+            sensing = run["topics"]["/inductance"]["nominal_rate_hz"]
+            targets.append({"target": f"per process, {sensing:g} Hz sensing, 250 Hz control: e2e p99 <= 5 ms, "
+                                      "zero loss", "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"]],
+                            "met": met, "config": seed_key})
     if not math.isnan(recorder_rate):
         targets.append({"target": "recorder >= 20,000 msg/s", "value": recorder_rate,
                         "met": recorder_rate >= TARGETS["recorder_msgs_per_s"], "config": "write path, zstd"})

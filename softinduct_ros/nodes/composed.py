@@ -134,6 +134,8 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
     parser.add_argument("--switch-interval-s", type=float, default=DEFAULT_SWITCH_INTERVAL_S,
                         help="how long a thread may hold the GIL while another waits (sys.setswitchinterval; "
                              f"default {DEFAULT_SWITCH_INTERVAL_S:g} s, Python's own)")
+    parser.add_argument("--realtime-priority", type=int, default=0, metavar="N",
+                        help="run the process under SCHED_FIFO at priority N, 1-99 (softinduct_ros.nodes.realtime)")
     parser.add_argument("--param", action="append", default=[], metavar="NODE:NAME:=VALUE",
                         help="set one parameter of one composed node, over its parameter files (repeatable; "
                              "a launch file's per-node settings; -p name:=value would apply to every node)")

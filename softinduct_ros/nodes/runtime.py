@@ -27,9 +27,10 @@ try:  # the pybind module's name is not public API; fall back to any RuntimeErro
 except ImportError:  # pragma: no cover - other rclpy builds
     RCLError = RuntimeError
 
-from softinduct_ros.errors import SoftinductError
+from softinduct_ros.errors import ConfigurationError, SoftinductError
 from softinduct_ros.nodes.intra_process import enable_local_bus
 from softinduct_ros.nodes.parameters import UnknownParameterError
+from softinduct_ros.nodes.realtime import apply_realtime_priority, realtime_priority
 from softinduct_ros.paramfile import read_node_parameters
 
 __all__ = ["NodeFactory", "StopRequest", "main_for", "params_files", "run_nodes"]
@@ -123,7 +124,9 @@ def run_nodes(
         factories: callables each returning a node. A node with a ``stop_request`` attribute
             (see :class:`~softinduct_ros.nodes.base.SoftinductNode`) gets the runtime's
             :class:`StopRequest`, so it can end the process itself (e.g. a finished sequence).
-        args: command line (default ``sys.argv``), honouring ``--ros-args``.
+        args: command line (default ``sys.argv``), honouring ``--ros-args``; before it,
+            ``--realtime-priority N`` runs the process under SCHED_FIFO
+            (:mod:`softinduct_ros.nodes.realtime`).
         executor_factory: the executor to spin the nodes with (single-threaded with ``local_bus``).
         local_bus: deliver messages between these nodes in-process
             (:mod:`softinduct_ros.nodes.intra_process`) instead of through DDS.
@@ -135,6 +138,13 @@ def run_nodes(
     """
     stop = StopRequest()
     argv = list(sys.argv if args is None else args)
+    try:  # before rclpy starts its threads, so that they inherit the policy
+        refused = apply_realtime_priority(realtime_priority(argv))
+    except ConfigurationError as err:
+        print(f"ERROR: {err}", file=sys.stderr)
+        return 2
+    if refused:
+        print(f"WARNING: {refused}", file=sys.stderr)
     try:
         rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as err:

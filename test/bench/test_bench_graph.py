@@ -94,3 +94,15 @@ def test_all_in_one_runs_every_node_in_one_composed_process_with_the_chosen_swit
     assert command[command.index("--switch-interval-s") + 1] == "0.005"
     assert "--switch-interval-s" not in graph._command(group, GraphConfig(deployment=Deployment.ALL_IN_ONE),
                                                        tmp_path / "params.yaml")
+
+
+def test_a_realtime_run_puts_the_chain_above_the_recorder_and_leaves_the_plant_alone(tmp_path: Path) -> None:
+    config = GraphConfig(deployment=Deployment.PER_PROCESS, realtime_priority=50)
+
+    def priority(node: str) -> str | None:
+        command = graph._command([node], config, tmp_path / "params.yaml")
+        return command[command.index("--realtime-priority") + 1] if "--realtime-priority" in command else None
+
+    assert [priority(node) for node in graph.CHAIN_NODES] == ["50"] * len(graph.CHAIN_NODES)
+    assert priority("recorder") == "40"
+    assert priority("plant_sim") is None and priority("reference") is None
