@@ -9,8 +9,9 @@ The main job (``make run``), end to end:
    redoes that sweep for this run (several minutes).
 2. Write the run's parameter file, one section per node: the calibration, then the use's
    settings (``config/<bed>_sim.yaml``), then the run's options.
-3. Launch ``launch/<bed>_sim.launch.yaml`` (every node its own process, recorder included); the
-   launch ends when the reference node has played its sequence.
+3. Launch the graph, recorder included: ``launch/<bed>_sim_all_in_one.launch.yaml`` (every node
+   in one process, the default), ``..._composed`` or ``<bed>_sim.launch.yaml`` (one process per
+   node) by ``--deployment``; the launch ends when the reference node has played its sequence.
 4. Compute the seed's metrics from the recorded bag (``softinduct report``) and plot them.
 """
 
@@ -53,10 +54,10 @@ class GraphExperiment:
         launch_arguments: extra ``name:=value`` launch arguments (e.g. load_torque_n_m).
         output_dir: folder of the run folder (bag, parameter file, plot).
         seed: noise seed of the sweep and of the plant.
-        deployment: ``composed`` (reader, calibration, estimator, controller and pneumatics in one
-            process under EventsExecutor; plant, reference and recorder in their own: the measured
-            default, docs/performance.md), ``all_in_one`` (every node in one process) or
-            ``processes`` (every node its own process).
+        deployment: ``all_in_one`` (every node in one process: the measured default,
+            docs/performance.md), ``composed`` (reader, calibration, estimator, controller and
+            pneumatics in one process under EventsExecutor; plant, reference and recorder in their
+            own) or ``processes`` (every node its own process).
     """
 
     bed: BedKind = BedKind.REVOLUTE
@@ -67,7 +68,7 @@ class GraphExperiment:
     launch_arguments: Mapping[str, str] = field(default_factory=dict)
     output_dir: Path = Path("bags")
     seed: int = 0
-    deployment: str = "composed"
+    deployment: str = "all_in_one"
 
 
 #: deployment -> launch file suffix (``launch/<bed>_sim<suffix>.launch.yaml``)
@@ -162,9 +163,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--recalibrate", action="store_true",
                         help="fit the calibration from new simulated sweeps for this run (several minutes)")
     parser.add_argument("--output-dir", type=Path, default=Path("bags"), metavar="DIR")
-    parser.add_argument("--deployment", default="composed", choices=tuple(_LAUNCH_SUFFIX),
-                        help="composed: the sensing/control chain in one process (default, measured faster); "
-                             "all_in_one: every node in one process; processes: every node its own process")
+    parser.add_argument("--deployment", default="all_in_one", choices=tuple(_LAUNCH_SUFFIX),
+                        help="all_in_one: every node in one process (default: the cheapest measured); composed: "
+                             "the sensing/control chain in one process, plant, reference and recorder apart; "
+                             "processes: every node its own process")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=_run)

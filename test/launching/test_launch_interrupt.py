@@ -35,10 +35,13 @@ def _watch(pid: int, seen: set[tuple[int, int]], duration_s: float) -> None:
         time.sleep(0.2)
 
 
+@pytest.mark.parametrize(("deployment", "graph_processes"), [("all_in_one", 1), ("composed", 4)])
 def test_ctrl_c_during_make_run_leaves_no_orphans_and_a_readable_bag(
-        processes: ProcessGroup, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+        deployment: str, graph_processes: int, processes: ProcessGroup, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
     experiment = processes.start([PYTHON, "-m", "softinduct_ros.cli.main", "experiment", "revolute",
-                                  "--steps", "3", "--output-dir", str(tmp_path)], "experiment")
+                                  "--steps", "3", "--output-dir", str(tmp_path), "--deployment", deployment],
+                                 "experiment")
     seen: set[tuple[int, int]] = set()
 
     def writing() -> bool:
@@ -49,7 +52,7 @@ def test_ctrl_c_during_make_run_leaves_no_orphans_and_a_readable_bag(
     _watch(experiment.pid, seen, 2.0)
     os.killpg(experiment.pid, signal.SIGINT)
     assert wait_for(lambda: experiment.poll() is not None, timeout_s=40.0), processes.log(experiment)[-3000:]
-    assert len(seen) >= 4  # plant_sim, the composed chain, reference, recorder
+    assert len(seen) >= graph_processes  # all in one (the default); composed: plant, chain, reference, recorder
     assert wait_for(lambda: not any(alive(p) for p in seen), timeout_s=5.0), [p for p in seen if alive(p)]
     bag = _bag_files(tmp_path)[0].parent
     assert (bag / "metadata.yaml").is_file()

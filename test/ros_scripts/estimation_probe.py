@@ -67,7 +67,9 @@ def listen(wanted: int, until_valid: bool) -> None:
          "actuator_healthy": list(m.actuator_healthy), "status": m.status_message}), 10)
     def done() -> bool:
         enough = min(len(v) for v in got.values()) >= wanted
-        return enough and (not until_valid or got["estimate"][-1]["valid"] == [True])
+        # valid: the newest estimate and the newest joint state (its own topic, may arrive later)
+        return enough and (not until_valid or (got["estimate"][-1]["valid"] == [True]
+                                               and all(map(math.isfinite, got["joint_states"][-1]["position"]))))
 
     while rclpy.ok() and not done():
         rclpy.spin_once(node, timeout_sec=0.1)
