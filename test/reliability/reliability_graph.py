@@ -53,14 +53,17 @@ def start_node(processes: ProcessGroup, name: str, *params: str, log_name: str =
     return processes.start(args, log_name or name)
 
 
-def start_composed(processes: ProcessGroup, log_name: str, params_files: Sequence[Path] = ()) -> subprocess.Popen[bytes]:
-    """Start the :data:`CHAIN` in one ``composed`` process under the events executor.
+def start_composed(processes: ProcessGroup, log_name: str, params_files: Sequence[Path] = (),
+                   nodes: Sequence[str] = CHAIN,
+                   overrides: Mapping[str, tuple[str, ...]] | None = None) -> subprocess.Popen[bytes]:
+    """Start ``nodes`` (default the :data:`CHAIN`) in one ``composed`` process under the events executor.
 
-    Inline ``-p`` overrides would apply to every node of the process, so there are none: the
-    chain runs on its parameter files alone.
+    ``overrides`` of those nodes reach each one through ``--param NODE:NAME:=VALUE`` (a ``-p``
+    would apply to every node of the process); none by default: the chain runs on its files.
     """
-    args = [executable("composed"), "--nodes", ",".join(CHAIN), "--executor", "events", "--ros-args",
-            *_params_files(CHAIN, params_files)]
+    params = [arg for node in nodes for rule in (overrides or {}).get(node, ()) for arg in ("--param", f"{node}:{rule}")]
+    args = [executable("composed"), "--nodes", ",".join(nodes), "--executor", "events", *params, "--ros-args",
+            *_params_files(nodes, params_files)]
     return processes.start(args, log_name)
 
 
@@ -95,21 +98,24 @@ class Monitor:
 class Graph:
     """The closed-loop graph: one process per node (or the chain composed), restartable by name.
 
-    With ``composed`` the :data:`CHAIN` runs as one process called ``sensing_control`` and
-    ``overrides`` apply only to the nodes outside it.
+    With ``composed`` the ``composed_nodes`` (default the :data:`CHAIN`) run as one process called
+    ``sensing_control``; ``overrides`` apply only to the nodes outside it unless ``all_in_one``
+    (every node of ``nodes`` composed, overrides passed with ``--param``).
     """
 
     def __init__(self, processes: ProcessGroup, nodes: Sequence[str] = GRAPH,
                  overrides: Mapping[str, tuple[str, ...]] = OVERRIDES, *, composed: bool = False,
-                 params_files: Sequence[Path] = ()) -> None:
+                 params_files: Sequence[Path] = (), all_in_one: bool = False) -> None:
         self.processes = processes
         self.overrides = overrides
         self.params_files = tuple(params_files)
+        self.composed_nodes = tuple(nodes) if all_in_one else CHAIN
+        self._composed_overrides = overrides if all_in_one else None
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self.starts = 0
         chain_started = False
         for name in nodes:
-            if composed and name in CHAIN:
+            if (composed or all_in_one) and name in self.composed_nodes:
                 if not chain_started:
                     self.start(COMPOSED)
                 chain_started = True
@@ -120,7 +126,8 @@ class Graph:
         self.starts += 1
         log_name = f"{name}-{self.starts}"
         if name == COMPOSED:
-            self.procs[name] = start_composed(self.processes, log_name, self.params_files)
+            self.procs[name] = start_composed(self.processes, log_name, self.params_files, self.composed_nodes,
+                                              self._composed_overrides)
         else:
             self.procs[name] = start_node(self.processes, name, log_name=log_name, overrides=self.overrides,
                                           params_files=self.params_files)

@@ -6,7 +6,8 @@ Run: ``.venv/bin/python -m pytest -m soak test/reliability/test_reliability_soak
 under the events executor, with the simulated joint's fitted calibration
 (config/experiments/revolute.yaml) and the shipped node settings, the reference stepping every
 2 s; ``SOFTINDUCT_SOAK_DEPLOYMENT=per_process`` runs every node as its own process instead (on
-2 cores that saturates the machine at these rates, docs/performance.md). Checks: every node alive, no RSS growth
+2 cores that saturates the machine at these rates, docs/performance.md), ``=all_in_one`` every
+node in one process (as launch/revolute_sim_all_in_one.launch.yaml, without its recorder). Checks: every node alive, no RSS growth
 trend (the last third's median RSS at most 10 % + 8 MB above the second third's), no command
 above the 0.31 MPa limit, the pneumatics watchdog never fired (no gap in the control chain as
 long as ``command_timeout_s``), and no ``/inductance`` scan lost between the
@@ -31,7 +32,9 @@ from ros_testing import ProcessGroup
 from softinduct_ros.paramfile import dump_parameters
 
 DURATION_S = float(os.environ.get("SOFTINDUCT_SOAK_S", "600"))
-COMPOSED = os.environ.get("SOFTINDUCT_SOAK_DEPLOYMENT", "composed") != "per_process"
+DEPLOYMENT = os.environ.get("SOFTINDUCT_SOAK_DEPLOYMENT", "composed")  # composed | per_process | all_in_one
+COMPOSED = DEPLOYMENT == "composed"
+ALL_IN_ONE = DEPLOYMENT == "all_in_one"
 #: Sensing rate (Hz): 500 by default, what the composed chain sustains on 2 cores; at the shipped
 #: 1 kHz its one process is GIL-bound (86 % of a core) and misses ~1 % of the scans.
 SENSE_HZ = float(os.environ.get("SOFTINDUCT_SOAK_SENSE_HZ", "500"))
@@ -66,7 +69,7 @@ def _rates_file(path: Path) -> Path:
 
 def test_ten_minute_closed_loop_soak(processes: ProcessGroup, tmp_path: Path) -> None:
     monitor = Monitor(processes, "--inductance")
-    graph = Graph(processes, overrides=SOAK_OVERRIDES, composed=COMPOSED,
+    graph = Graph(processes, overrides=SOAK_OVERRIDES, composed=COMPOSED, all_in_one=ALL_IN_ONE,
                   params_files=[FITTED_CALIBRATION, _rates_file(tmp_path / "rates.yaml")])
     assert monitor.wait(lambda: len(monitor.records("/valve_command")) > 100, 60.0), graph.logs()
     start_s = time.monotonic()
@@ -101,8 +104,8 @@ def test_ten_minute_closed_loop_soak(processes: ProcessGroup, tmp_path: Path) ->
         cpu_percent = 100.0 * (rows[-1][2] - rows[0][2]) / max(rows[-1][0] - rows[0][0], 1e-9)
         lines.append(f"{name}: RSS {middle:.1f} -> {last:.1f} MB, CPU {cpu_percent:.0f} %")
         growth.append(last > 1.10 * middle + 8.0)
-    deployment = (f"{'composed chain (events executor)' if COMPOSED else 'every node its own process'}, "
-                  f"sensing {SENSE_HZ:g} Hz")
+    deployment = {"composed": "composed chain (events executor)", "all_in_one": "every node in one process",
+                  "per_process": "every node its own process"}[DEPLOYMENT] + f", sensing {SENSE_HZ:g} Hz"
     summary = (f"{deployment}; /valve_command {rate_hz:.0f} Hz (nominal {VALVE_RATE_HZ:.0f}), longest gap "
                f"{longest_gap_s * 1e3:.0f} ms, {timeouts} watchdog timeouts, peak {peak_pa / 1e3:.0f} kPa; "
                f"/inductance: calibration missed {chain_missed} of {chain_seen + chain_missed} scans "
