@@ -43,8 +43,8 @@ from rclpy.experimental import EventsExecutor
 
 from softinduct_ros.nodes.runtime import NodeFactory, run_nodes
 
-__all__ = ["DEFAULT_SWITCH_INTERVAL_S", "NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory", "main", "node_factories",
-           "parse_arguments"]
+__all__ = ["DEFAULT_SWITCH_INTERVAL_S", "NODE_CLASSES", "ComposedArguments", "ExecutorKind", "executor_factory",
+           "main", "node_factories", "parse_arguments"]
 
 #: GIL switch interval of the composed process, s: Python's default. The reader's acquisition
 #: thread and the plant's integration thread wait for the GIL while the executor thread runs
@@ -167,7 +167,7 @@ def _override(rule: str, names: Sequence[str], parser: argparse.ArgumentParser) 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto]
-    [--switch-interval-s S] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
+    [--switch-interval-s S] [--realtime-priority N] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
     args = list(sys.argv[1:] if argv is None else argv)
     parsed = parse_arguments(args)
     sys.setswitchinterval(parsed.switch_interval_s)

@@ -13,9 +13,10 @@ rclcpp's intra-process manager:
 - A subscription (volatile durability) to a topic that an in-process publisher of the same type
   serves is a :class:`LocalSubscription` and has no DDS reader: its node hears that topic from
   the in-process publishers only. A raw subscription (the recorder's) gets the message's CDR
-  bytes, serialised once per publish for all raw subscribers of the topic
-  (:mod:`softinduct_ros.nodes.msg_encoder`, about half rclpy's ``serialize_message`` cost). A subscription made before its publisher exists
-  starts on DDS and moves to the bus when the publisher appears.
+  bytes, serialised once per publish for all raw subscribers of the topic, after the other
+  subscribers (:mod:`softinduct_ros.nodes.msg_encoder`, about half rclpy's
+  ``serialize_message`` cost). A subscription made before its publisher exists starts on DDS
+  and moves to the bus when the publisher appears.
 - Delivery: a publish on the thread that spins the executor calls the subscriber's callback at
   once (the chain calibration -> estimator -> controller -> pneumatics runs in one callback);
   a publish from any other thread (the reader's acquisition thread, the plant's integration
