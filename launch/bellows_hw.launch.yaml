@@ -24,11 +24,15 @@ launch:
   - arg: {name: kd, default: "0.0", description: "controller k_d of Eq 6.16 (seed: 0 for 0 kg, 0.1 for 9 kg)"}
   - arg: {name: bag_dir, default: bags, description: "where the recorder writes"}
   - arg: {name: bag_name, default: "", description: "bag folder name (empty: timestamped)"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the sensing-to-valve nodes (0: normal scheduling; needs permission)"}
+  - arg: {name: recorder_priority, default: "0", description: "SCHED_FIFO priority of the recorder (keep it below the chain's)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
       pkg: softinduct_ros
       exec: ldc1614_reader
+      args: "--realtime-priority $(var realtime_priority)"
       name: ldc1614_reader
       on_exit: shutdown
       param:
@@ -38,6 +42,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: joint_estimator
+      args: "--realtime-priority $(var realtime_priority)"
       name: joint_estimator
       param:
         - {from: "$(var config)/joint_estimator.yaml"}
@@ -46,6 +51,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: controller
+      args: "--realtime-priority $(var realtime_priority)"
       name: controller
       param:
         - {from: "$(var config)/controller.yaml"}
@@ -54,6 +60,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: pneumatics
+      args: "--realtime-priority $(var realtime_priority)"
       name: pneumatics
       on_exit: shutdown
       param:
@@ -74,6 +81,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: recorder
+      args: "--realtime-priority $(var recorder_priority)"
       name: recorder
       param:
         - {from: "$(var config)/recorder.yaml"}

@@ -21,11 +21,15 @@ launch:
   - arg: {name: step_duration_s, default: "10.0", description: "seconds per reference step"}
   - arg: {name: bag_dir, default: bags, description: "where the recorder writes"}
   - arg: {name: bag_name, default: "", description: "bag folder name (empty: timestamped)"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the sensing-to-valve nodes (0: normal scheduling; needs permission)"}
+  - arg: {name: recorder_priority, default: "0", description: "SCHED_FIFO priority of the recorder (keep it below the chain's)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
       pkg: softinduct_ros
       exec: ldc1614_reader
+      args: "--realtime-priority $(var realtime_priority)"
       name: ldc1614_reader
       on_exit: shutdown
       param:
@@ -35,6 +39,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: calibration
+      args: "--realtime-priority $(var realtime_priority)"
       name: calibration
       param:
         - {from: "$(var config)/calibration.yaml"}
@@ -43,6 +48,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: joint_estimator
+      args: "--realtime-priority $(var realtime_priority)"
       name: joint_estimator
       param:
         - {from: "$(var config)/joint_estimator.yaml"}
@@ -51,6 +57,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: controller
+      args: "--realtime-priority $(var realtime_priority)"
       name: controller
       param:
         - {from: "$(var config)/controller.yaml"}
@@ -59,6 +66,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: pneumatics
+      args: "--realtime-priority $(var realtime_priority)"
       name: pneumatics
       on_exit: shutdown
       param:
@@ -78,6 +86,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: recorder
+      args: "--realtime-priority $(var recorder_priority)"
       name: recorder
       param:
         - {from: "$(var config)/recorder.yaml"}

@@ -24,6 +24,8 @@ launch:
   - arg: {name: bag_dir, default: bags, description: "where the recorder writes"}
   - arg: {name: bag_name, default: "", description: "bag folder name (empty: timestamped)"}
   - arg: {name: executor, default: events, description: "executor of the process: events | single"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the process (0: normal scheduling; needs permission)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
@@ -33,7 +35,7 @@ launch:
       on_exit: shutdown
       args: >-
         --nodes plant_sim,ldc1614_reader,calibration,joint_estimator,controller,pneumatics,reference,recorder
-        --executor $(var executor)
+        --executor $(var executor) --realtime-priority $(var realtime_priority)
         --param plant_sim:seed:=$(var seed) --param plant_sim:load_torque_n_m:=$(var load_torque_n_m)
         --param reference:steps:=$(var steps) --param reference:step_duration_s:=$(var step_duration_s)
         --param recorder:output_dir:=$(var bag_dir) --param recorder:bag_name:=$(var bag_name)

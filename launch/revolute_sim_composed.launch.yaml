@@ -21,6 +21,9 @@ launch:
   - arg: {name: bag_dir, default: bags, description: "where the recorder writes"}
   - arg: {name: bag_name, default: "", description: "bag folder name (empty: timestamped)"}
   - arg: {name: executor, default: events, description: "executor of the composed chain: events | single | multi"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the sensing-to-valve nodes (0: normal scheduling; needs permission)"}
+  - arg: {name: recorder_priority, default: "0", description: "SCHED_FIFO priority of the recorder (keep it below the chain's)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
@@ -36,7 +39,7 @@ launch:
       pkg: softinduct_ros
       exec: composed
       exec_name: sensing_control
-      args: "--nodes ldc1614_reader,calibration,joint_estimator,controller,pneumatics --executor $(var executor)"
+      args: "--nodes ldc1614_reader,calibration,joint_estimator,controller,pneumatics --executor $(var executor) --realtime-priority $(var realtime_priority)"
       param:
         - {from: "$(var config)/ldc1614_reader.yaml"}
         - {from: "$(var config)/calibration.yaml"}
@@ -58,6 +61,7 @@ launch:
       pkg: softinduct_ros
       exec: recorder
       name: recorder
+      args: "--realtime-priority $(var recorder_priority)"
       param:
         - {from: "$(var config)/recorder.yaml"}
         - {name: output_dir, value: "$(var bag_dir)"}

@@ -126,3 +126,26 @@ def test_checker_reports_unknown_mistyped_and_out_of_range_values(tmp_path: Path
     values = flat_parameters(load_parameter_file(path)["controller"]["ros__parameters"])
     problems = parameter_problems(node_specs("controller"), values)
     assert [p.split()[0] for p in problems] == ["rate_hz", "unknown", "stale_after_s"]
+
+
+@pytest.mark.parametrize("name", ["revolute_sim", "revolute_sim_composed", "revolute_hw", "continuum_hw",
+                                  "bellows_hw"])
+def test_realtime_priority_reaches_the_chain_and_the_recorder_its_own(name: str) -> None:
+    path = LAUNCH_DIR / f"{name}.launch.yaml"
+    arguments = {**REQUIRED_ARGUMENTS.get(path.name, {}), "realtime_priority": "50", "recorder_priority": "40"}
+    priorities = {}
+    for node in load_launch_file(path, arguments).nodes:
+        args = list(node.arguments)
+        priority = args[args.index("--realtime-priority") + 1] if "--realtime-priority" in args else None
+        for node_name in _node_names(node):
+            priorities[node_name] = priority
+    chain = {"ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics"} & set(priorities)
+    assert len(chain) >= 4 and {priorities[n] for n in chain} == {"50"}
+    assert priorities["recorder"] == "40" and priorities["reference"] is None
+    assert priorities.get("plant_sim") is None
+
+
+def test_the_all_in_one_process_takes_the_realtime_priority() -> None:
+    (node,) = load_launch_file(LAUNCH_DIR / "revolute_sim_all_in_one.launch.yaml", {"realtime_priority": "50"}).nodes
+    args = list(node.arguments)
+    assert args[args.index("--realtime-priority") + 1] == "50"
