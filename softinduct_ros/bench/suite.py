@@ -14,7 +14,7 @@ measured in the same run and the ratio):
   (:mod:`.reprocess`);
 - ``models``: bellows fast path vs reference (:mod:`.bellows`), simulator real-time factors (:mod:`.sim`),
   per-message core cost (:mod:`.pipeline`), serialising for an in-process recorder vs rclpy
-  (:mod:`.serialization`, in a child process).
+  (:mod:`softinduct_ros.nodes.serialization_bench`, in a child process).
 
 Pure (no rclpy): ROS runs in child processes.
 """
@@ -356,7 +356,7 @@ def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict
     figures.append(figure("bellows estimate per scan (BellowsEstimator)", bellows_estimate["fast_us"], "us", config,
                           bellows_estimate["reference_us"], "estimate_bellows (vectorised reference)"))
     serialized = _serialization(2000 if options.quick else 20_000)
-    config = f"CDR for an in-process recorder, best of {serialized['repeats']} x {serialized['calls']} (bench.serialization)"
+    config = f"CDR for an in-process recorder, best of {serialized['repeats']} x {serialized['calls']} (nodes.serialization_bench)"
     figures += [figure(f"serialise {name}", row["ours_us"], "us", config, row["rclpy_us"],
                        "rclpy serialize_message (same process)") for name, row in serialized["types"].items()]
     return {"bellows": bellows_result, "sim": sim_result["real_time_factor"], "cores": cores,
@@ -364,8 +364,9 @@ def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict
 
 
 def _serialization(calls: int) -> dict[str, Any]:
-    """:mod:`.serialization` in a child process (it imports rclpy; this module does not)."""
-    done = subprocess.run([sys.executable, "-m", "softinduct_ros.bench.serialization", str(calls), "--json"],
+    """:mod:`softinduct_ros.nodes.serialization_bench` in a child process (it imports rclpy; this module
+    does not)."""
+    done = subprocess.run([sys.executable, "-m", "softinduct_ros.nodes.serialization_bench", str(calls), "--json"],
                           capture_output=True, text=True, timeout=300, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 

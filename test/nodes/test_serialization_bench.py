@@ -1,4 +1,4 @@
-"""bench.serialization on a tiny configuration (no timing assertion)."""
+"""nodes.serialization_bench on a tiny configuration (no timing assertion)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 from rclpy.serialization import deserialize_message
 
-from softinduct_ros.bench import serialization
+from softinduct_ros.nodes import serialization_bench as serialization
 from softinduct_ros.nodes.msg_encoder import serializer_for
 
 

@@ -6,8 +6,8 @@ The in-process bus hands a recorder each message's CDR bytes
 messages, is ``rclpy.serialization.serialize_message``. Messages as the graph's nodes fill them
 (two actuators, the revolute joint). Best of ``repeats`` runs, microseconds per message.
 
-Imports rclpy (the suite runs it in a child process): ``.venv/bin/python -m
-softinduct_ros.bench.serialization [calls] [--json]``.
+It imports rclpy, so it lives with the node shells; ``softinduct bench`` (pure) runs it in a
+child process: ``.venv/bin/python -m softinduct_ros.nodes.serialization_bench [calls] [--json]``.
 """
 
 from __future__ import annotations
