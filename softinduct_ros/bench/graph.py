@@ -47,6 +47,7 @@ from softinduct_ros.bench.machine import cpu_seconds, load_average, machine_busy
 
 __all__ = [
     "CHAIN",
+    "CHAIN_NODES",
     "Deployment",
     "GraphConfig",
     "Observer",
@@ -67,8 +68,7 @@ REPO = Path(__file__).resolve().parents[2]
 CONFIG_DIR = REPO / "config"
 #: The nodes from scan to valve command.
 CHAIN_NODES = ("ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics")
-GRAPH_NODES = ("plant_sim", "ldc1614_reader", "calibration", "joint_estimator", "controller", "pneumatics",
-               "reference", "recorder")
+GRAPH_NODES = ("plant_sim", *CHAIN_NODES, "reference", "recorder")
 #: The measured chain, scan to valve command: (topic, type, best effort).
 CHAIN: tuple[tuple[str, str, bool], ...] = (
     ("/inductance", "softinduct_msgs/msg/InductanceArray", True),
@@ -177,8 +177,7 @@ class GraphConfig:
             return [[n] for n in nodes]
         if self.deployment is Deployment.ALL_IN_ONE:
             return [nodes]
-        apart = ("plant_sim", "reference", "recorder")
-        return [[n for n in nodes if n not in apart]] + [[n] for n in nodes if n in apart]
+        return [[n for n in nodes if n in CHAIN_NODES]] + [[n] for n in nodes if n not in CHAIN_NODES]
 
 
 def bench_parameters(config: GraphConfig, bag_dir: Path) -> dict[str, Any]:

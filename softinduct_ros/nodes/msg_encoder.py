@@ -125,9 +125,12 @@ def _elements_code(value: str, element: str, size: int | None, tag: str, namespa
         code, item = _PRIMITIVES[element]
         if item > 1:
             lines += ["    if len(v):", *["    " + line for line in _align(item)]]
-        if array.array(code).itemsize == item:  # rclpy keeps numeric sequences as array.array of this code
-            lines += [f"    if getattr(v, 'typecode', None) == '{code}':", "        buf += v.tobytes()", "    else:"]
-        return [*lines, f"        buf += struct.pack('<%d{code}' % len(v), *v)"]
+        pack = f"buf += struct.pack('<%d{code}' % len(v), *v)"
+        if array.array(code).itemsize != item:  # array.array items are not the CDR element here
+            return [*lines, f"    {pack}"]
+        # rclpy keeps numeric sequences as array.array of this code: their bytes are the elements
+        return [*lines, f"    if getattr(v, 'typecode', None) == '{code}':", "        buf += v.tobytes()",
+                "    else:", f"        {pack}"]
     if element == "boolean":
         return [*lines, "    buf += struct.pack('<%d?' % len(v), *v)"]
     if element == "string" or _BOUNDED_STRING.match(element):
