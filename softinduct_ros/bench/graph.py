@@ -123,6 +123,8 @@ class GraphConfig:
             None: the executable's default).
         realtime_priority: SCHED_FIFO priority of the processes of the sensing-to-valve chain
             (``--realtime-priority``), the recorder 10 below, the plant and reference normal; 0: off.
+        periodic: where the composed processes run the reader's polls and the plant's ticks
+            (``--periodic``): ``executor`` (the spinning thread, the default) or ``thread``.
     """
 
     deployment: Deployment = Deployment.COMPOSED
@@ -138,6 +140,7 @@ class GraphConfig:
     observer: Observer = Observer.RECORDER
     switch_interval_s: float | None = None
     realtime_priority: int = 0
+    periodic: str = "executor"
     label: str = field(default="", compare=False)
 
     @property
@@ -154,6 +157,8 @@ class GraphConfig:
             executor += ", probe on every chain topic"
         if self.switch_interval_s is not None:
             executor += f", GIL switch {self.switch_interval_s * 1e3:g} ms"
+        if self.periodic != "executor":
+            executor += f", periodic work on its own {self.periodic}"
         if self.realtime_priority:
             executor += f", chain SCHED_FIFO {self.realtime_priority} (recorder {self.recorder_priority})"
         return (f"{self.deployment.value}{executor}, sense {self.sense_rate_hz:g} Hz, control {control}, "
@@ -208,7 +213,7 @@ def _command(group: Sequence[str], config: GraphConfig, params_file: Path) -> li
     switch = [] if config.switch_interval_s is None else ["--switch-interval-s", str(config.switch_interval_s)]
     return [sys.executable, "-m", "softinduct_ros.nodes.composed", "--nodes", ",".join(group),
             "--executor", config.executor, "--intra-process", "auto" if config.intra_process else "off", *switch,
-            *ros_args]
+            "--periodic", config.periodic, *ros_args]
 
 
 def ros_environment() -> dict[str, str]:

@@ -79,6 +79,8 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "composed_single": replace(base, executor="single"),
         "composed_events_dds": replace(base, intra_process=False),  # baseline: no in-process delivery
         "all_in_one_events": replace(base, deployment=Deployment.ALL_IN_ONE),  # every node in one process
+        # baseline: the reader's polls and the plant's ticks on threads of their own (before run M)
+        "all_in_one_events_threads": replace(base, deployment=Deployment.ALL_IN_ONE, periodic="thread"),
         "per_process": replace(base, deployment=Deployment.PER_PROCESS),
         "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
         "per_process_250hz_on_setpoint": seed,
@@ -99,6 +101,8 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         configs["launch_all_in_one_500hz_switch_0_5ms"] = replace(configs["launch_all_in_one_500hz"],
                                                                   switch_interval_s=0.0005)
         configs["composed_multi"] = replace(base, executor="multi")
+        configs["composed_events_threads"] = replace(base, periodic="thread")
+        configs["launch_all_in_one_500hz_threads"] = replace(configs["launch_all_in_one_500hz"], periodic="thread")
         configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
         # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
         configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
@@ -114,13 +118,14 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
     return configs
 
 
-_BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_switch_0_5ms", "composed_events", "composed_single",
-                    "composed_events_dds", "composed_multi", "per_process", "per_process_single")
+_BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_threads", "all_in_one_events_switch_0_5ms",
+                    "composed_events", "composed_events_threads", "composed_single", "composed_events_dds",
+                    "composed_multi", "per_process", "per_process_single")
 #: the seed's 250 Hz control loop with every node in its own process (the per-process target)
 _SEED_LOOP_CANDIDATES = ("per_process_250hz_fixed", "per_process_250hz_on_setpoint", "per_process_250hz_sensing",
                          "per_process_250hz_sensing_rt")
 _LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz",
-                      "launch_all_in_one_500hz_switch_0_5ms")
+                      "launch_all_in_one_500hz_threads", "launch_all_in_one_500hz_switch_0_5ms")
 
 
 def figure(name: str, value: float, unit: str, config: str, baseline: float | None = None,
@@ -177,25 +182,33 @@ def _executor_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     return figures
 
 
-#: (in-process delivery, the same configuration through DDS) pairs measured in one run
-_INTRA_PROCESS_PAIRS = (("composed_events", "composed_events_dds"), ("launch_composed_500hz", "launch_composed_500hz_dds"))
+#: (subject, configuration, its baseline, what the baseline changes) pairs measured in one run
+_PAIRS = (
+    ("in-process delivery", "composed_events", "composed_events_dds", "the same chain through DDS"),
+    ("in-process delivery", "launch_composed_500hz", "launch_composed_500hz_dds", "the same chain through DDS"),
+    ("periodic work on the spinning thread", "all_in_one_events", "all_in_one_events_threads",
+     "reader polls and plant ticks on threads of their own"),
+    ("periodic work on the spinning thread", "composed_events", "composed_events_threads",
+     "reader polls on a thread of its own"),
+    ("periodic work on the spinning thread", "launch_all_in_one_500hz", "launch_all_in_one_500hz_threads",
+     "reader polls and plant ticks on threads of their own"),
+)
 
 
-def _intra_process_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
-    """In-process delivery vs the same composed chain through DDS (same run)."""
+def _pair_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each design change against the same configuration without it (same run)."""
     figures = []
-    for on_key, off_key in _INTRA_PROCESS_PAIRS:
+    for subject, on_key, off_key, what in _PAIRS:
         on, off = runs.get(on_key), runs.get(off_key)
         if on is None or off is None:
             continue
-        baseline = f"{off_key}: the same chain through DDS (same run)"
-        figures += [figure(f"in-process delivery {on_key}: e2e p99", on["e2e_latency_ms"]["p99"], "ms", on["config"],
+        baseline, name = f"{off_key}: {what} (same run)", f"{subject} {on_key}"
+        figures += [figure(f"{name}: e2e p99", on["e2e_latency_ms"]["p99"], "ms", on["config"],
                            off["e2e_latency_ms"]["p99"], baseline),
-                    figure(f"in-process delivery {on_key}: scan rate", on["scan_rate_hz"], "Hz", on["config"],
-                           off["scan_rate_hz"], baseline),
-                    figure(f"in-process delivery {on_key}: lost messages", on["e2e_lost_messages"], "messages",
-                           on["config"], off["e2e_lost_messages"], baseline),
-                    figure(f"in-process delivery {on_key}: graph CPU", on["graph_cpu_cores"], "cores", on["config"],
+                    figure(f"{name}: scan rate", on["scan_rate_hz"], "Hz", on["config"], off["scan_rate_hz"], baseline),
+                    figure(f"{name}: lost messages", on["e2e_lost_messages"], "messages", on["config"],
+                           off["e2e_lost_messages"], baseline),
+                    figure(f"{name}: graph CPU", on["graph_cpu_cores"], "cores", on["config"],
                            off["graph_cpu_cores"], baseline)]
     return figures
 
@@ -208,7 +221,7 @@ def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, A
         print(f"graph: {key} ({config.name}), load average {load_average()[0]:.2f}", flush=True)
         runs[key] = graph.run_graph(config, workdir / key)
         figures += _graph_figures(key, runs[key])
-    return runs, figures + _executor_figures(runs) + _intra_process_figures(runs)
+    return runs, figures + _executor_figures(runs) + _pair_figures(runs)
 
 
 def sustained(run: dict[str, Any]) -> bool:

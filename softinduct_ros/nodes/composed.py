@@ -17,9 +17,12 @@ processes still see every topic. A composed node hears a topic that another comp
 publishes from that node only (a set-point injected from outside does not reach it); use
 ``--intra-process off`` for the plain DDS behaviour.
 
-Nodes with their own threads (the reader's acquisition, the plant's integration) share the GIL
-with the executor thread; ``--switch-interval-s`` (default Python's 5 ms) bounds how long such a
-thread waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
+The nodes' periodic work (the reader's polls, the plant's integration ticks) runs on the
+spinning thread between executor events (``--periodic executor``, the default:
+:mod:`softinduct_ros.nodes.periodic`), so that with in-process delivery a scan reaches the valve
+command in one call; measured against ``--periodic thread`` (each on a thread of its own) in
+docs/performance.md, run M. Threads share the GIL with the spinning thread;
+``--switch-interval-s`` (default Python's 5 ms) bounds how long one waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
 parameter files (what a launch file's per-node inline values do for a node in its own process).
 
 Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
@@ -111,6 +114,8 @@ class ComposedArguments(NamedTuple):
     executor: ExecutorKind
     intra_process: bool
     switch_interval_s: float
+    #: periodic work (the reader's polls, the plant's ticks) on the spinning thread (``--periodic executor``)
+    periodic_on_executor: bool = True
     #: ``(node, parameter, value)`` overrides for single nodes (``--param``), applied last
     overrides: tuple[tuple[str, str, str], ...] = ()
 
@@ -134,6 +139,9 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
     parser.add_argument("--switch-interval-s", type=float, default=DEFAULT_SWITCH_INTERVAL_S,
                         help="how long a thread may hold the GIL while another waits (sys.setswitchinterval; "
                              f"default {DEFAULT_SWITCH_INTERVAL_S:g} s, Python's own)")
+    parser.add_argument("--periodic", default="executor", choices=["executor", "thread"],
+                        help="run the nodes' periodic work (reader polls, plant ticks) on the spinning thread "
+                             "between executor events (default, measured) or each on a thread of its own")
     parser.add_argument("--realtime-priority", type=int, default=0, metavar="N",
                         help="run the process under SCHED_FIFO at priority N, 1-99 (softinduct_ros.nodes.realtime)")
     parser.add_argument("--param", action="append", default=[], metavar="NODE:NAME:=VALUE",
@@ -151,7 +159,7 @@ def parse_arguments(argv: Sequence[str]) -> ComposedArguments:
                      "in-process callbacks run on the thread that spins")
     intra = parsed.intra_process == "on" or (parsed.intra_process == "auto" and kind is not ExecutorKind.MULTI)
     overrides = tuple(_override(rule, names, parser) for rule in parsed.param)
-    return ComposedArguments(names, kind, intra, parsed.switch_interval_s, overrides)
+    return ComposedArguments(names, kind, intra, parsed.switch_interval_s, parsed.periodic == "executor", overrides)
 
 
 def _override(rule: str, names: Sequence[str], parser: argparse.ArgumentParser) -> tuple[str, str, str]:
@@ -167,7 +175,7 @@ def _override(rule: str, names: Sequence[str], parser: argparse.ArgumentParser) 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto]
-    [--switch-interval-s S] [--realtime-priority N] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
+    [--periodic executor|thread] [--switch-interval-s S] [--realtime-priority N] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
     args = list(sys.argv[1:] if argv is None else argv)
     parsed = parse_arguments(args)
     sys.setswitchinterval(parsed.switch_interval_s)
@@ -177,7 +185,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"ERROR: {err}", file=sys.stderr)
         sys.exit(2)
     sys.exit(run_nodes(factories, [sys.argv[0], *args, *parsed.ros_arguments()], executor_factory(parsed.executor),
-                       local_bus=parsed.intra_process))
+                       local_bus=parsed.intra_process, periodic_on_executor=parsed.periodic_on_executor))
 
 
 if __name__ == "__main__":

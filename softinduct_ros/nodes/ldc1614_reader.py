@@ -11,12 +11,15 @@ impossible setting is refused at start-up with the datasheet limit it breaks. Bu
 retried with backoff and re-initialisation (:mod:`softinduct_ros.ldc1614.reader`), reported on
 ``/diagnostics``, and never end the node. At shutdown the chip is put back to sleep.
 
-Acquisition runs in its own thread that sleeps until each poll deadline, not in an executor
-timer: the executor's per-callback cost (DESIGN.md §4) and its jitter at 1 kHz made the node
-drop 10-20 % of the scans on a loaded 2-core machine. The executor keeps the coil-inductance
-subscription, parameter services and diagnostics; publishing from the thread is safe in rclpy.
+Acquisition polls on a monotonic-clock schedule, not in an executor timer: the executor's
+per-callback cost (DESIGN.md §4) and its jitter at 1 kHz made the node drop 10-20 % of the
+scans on a loaded 2-core machine. Alone in its process the node polls from its own thread
+(publishing from it is safe in rclpy); in the composed executable the spinning thread polls
+between executor events (:mod:`softinduct_ros.nodes.periodic`), so an in-process chain runs
+from the scan to the valve command in the poll's call. The executor keeps the coil-inductance
+subscription, parameter services and diagnostics.
 
-Per-scan work in the thread is kept to what changes: the stamp is read from the clock's handle
+Per-scan work is kept to what changes: the stamp is read from the clock's handle
 (the same rcl call as ``Clock.now()``, without building an ``rclpy.time.Time``), and one
 ``InductanceArray`` is new per scan (in the composed executable an in-process subscriber
 receives the message object itself, so a published message is never modified), with the
@@ -26,7 +29,6 @@ channel names list shared.
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Mapping
 from typing import Any
 
@@ -53,7 +55,7 @@ from softinduct_ros.ldc1614.reader import POLLS_PER_SCAN, ReaderHealth, Resilien
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
-from softinduct_ros.nodes.periodic import run_periodically
+from softinduct_ros.nodes.periodic import start_periodic
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "Ldc1614ReaderNode", "main"]
@@ -174,11 +176,10 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._published_in_window = 0
         self._window_start_ns = self.get_clock().now().nanoseconds
         self._last_scan: Scan | None = None
-        self._running = threading.Event()
-        self._running.set()
-        self._thread = threading.Thread(target=self._acquire, name="ldc1614-acquisition", daemon=True)
         self.create_timer(self.params["diagnostics_period_s"], self._report)
-        self._thread.start()
+        # POLLS_PER_SCAN polls per scan period, on the executor's thread in a composed process
+        self._acquisition = start_periodic(self.context, "ldc1614-acquisition",
+                                           1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz), self._poll)
         self.get_logger().info(
             f"{self.params['backend']} backend, {len(self._names)} channel(s) {self._names}, "
             f"scan limit {self._config.scan_rate_hz:.1f} Hz, RCOUNT {self._config.channels[0].rcount}")
@@ -214,10 +215,6 @@ class Ldc1614ReaderNode(SoftinductNode):
         for name, value in zip(msg.channel_names, msg.inductance_h, strict=False):
             if name in self._names:
                 self._emulator.set_inductance(self._names.index(name), value)
-
-    def _acquire(self) -> None:
-        """Poll POLLS_PER_SCAN times per scan period until closed."""
-        run_periodically(1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz), self._running, self._poll)
 
     def _poll(self) -> None:
         with self._clock_handle:
@@ -283,8 +280,7 @@ class Ldc1614ReaderNode(SoftinductNode):
 
     def close(self) -> None:
         """Stop acquisition, put the chip back to sleep and release the bus."""
-        self._running.clear()
-        self._thread.join(timeout=2.0)
+        self._acquisition.stop()
         self._reader.close()
         self._reader.chip.bus.close()
 

@@ -1,29 +1,133 @@
-"""The loop of a node's own real-time thread (acquisition in ``ldc1614_reader``, integration in ``plant_sim``).
+"""Periodic work of a node: the reader's acquisition (``ldc1614_reader``), the integration (``plant_sim``).
 
-A dedicated thread with a monotonic-clock loop costs less than an executor timer at 1 kHz (in
-``plant_sim`` the timer was about a third of the node's CPU) and does not wait behind the
-executor's other callbacks.
+:func:`start_periodic` runs the work in one of two ways:
+
+- **its own thread** (a node alone in its process): a monotonic-clock loop costs less than an
+  executor timer at 1 kHz (in ``plant_sim`` the timer was about a third of the node's CPU) and
+  does not wait behind the executor's other callbacks;
+- **on the thread that spins the executor**, when the process asked for it
+  (:func:`run_periodic_on_executor`; the composed executable's ``--periodic executor``, its
+  default): :func:`~softinduct_ros.nodes.runtime.run_nodes` runs every due work between two
+  executor events and waits for events only until the next deadline. With in-process delivery
+  (:mod:`softinduct_ros.nodes.intra_process`) a publish from the work then reaches the other
+  nodes at once: the whole chain from the scan to the valve command runs in one call, without a
+  queue, a task or a thread wake-up per message. On this 2-core VM each wake-up of a sleeping
+  thread costs ~40 us of CPU and slows the code after it about 2x, which is what this saves
+  (every node in one process at 1 kHz: docs/performance.md, run M). The cost: a long callback
+  of another node (a recorder flushing to disk) delays the work, as it delays any callback.
+
+Both keep the same schedule (:func:`next_deadline`): a call that comes late runs at once, but at
+most one period of backlog is made up (no bursts after a stall).
 """
 
 from __future__ import annotations
 
 import threading
 import time
+import weakref
 from collections.abc import Callable
 
-__all__ = ["run_periodically"]
+from rclpy.context import Context
+
+__all__ = ["ExecutorLoops", "PeriodicTask", "executor_loops", "next_deadline", "run_periodic_on_executor",
+           "run_periodically", "start_periodic"]
+
+_LOOPS: weakref.WeakKeyDictionary[Context, ExecutorLoops] = weakref.WeakKeyDictionary()
+
+
+def next_deadline(due_s: float, period_s: float, now_s: float) -> float:
+    """The deadline after a call due at ``due_s`` made at ``now_s``: one period on from the due time,
+    which counts as no more than one period in the past."""
+    return max(due_s, now_s - period_s) + period_s
 
 
 def run_periodically(period_s: float, running: threading.Event, work: Callable[[], None]) -> None:
-    """Call ``work`` every ``period_s`` (s, monotonic clock) while ``running`` is set.
-
-    The loop of an acquisition or integration thread: it sleeps until each deadline; a call that
-    comes late runs at once, but at most one period of backlog is made up (no bursts after a stall).
-    """
-    deadline = time.monotonic()
+    """Call ``work`` every ``period_s`` (s, monotonic clock) while ``running`` is set (a thread's loop)."""
+    deadline = time.monotonic() + period_s
     while running.is_set():
-        deadline = max(deadline + period_s, time.monotonic() - period_s)
         delay = deadline - time.monotonic()
         if delay > 0:
             time.sleep(delay)
+        deadline = next_deadline(deadline, period_s, time.monotonic())
         work()
+
+
+class PeriodicTask:
+    """``work`` every ``period_s`` until :meth:`stop`, on its own thread or on the executor's (see the module)."""
+
+    def __init__(self, name: str, period_s: float, work: Callable[[], None], loops: ExecutorLoops | None) -> None:
+        if not period_s > 0.0:
+            raise ValueError(f"periodic work {name!r}: period {period_s!r} s must be > 0")
+        self.name, self.period_s, self.work = name, period_s, work
+        #: next call, monotonic s (executor loops only)
+        self.deadline_s = time.monotonic() + period_s
+        self._running = threading.Event()
+        self._running.set()
+        self._thread: threading.Thread | None = None
+        if loops is None:
+            self._thread = threading.Thread(target=run_periodically, args=(period_s, self._running, work),
+                                            name=name, daemon=True)
+            self._thread.start()
+        else:
+            loops.add(self)
+
+    @property
+    def running(self) -> bool:
+        """False once stopped."""
+        return self._running.is_set()
+
+    @property
+    def on_executor(self) -> bool:
+        """The work runs on the thread that spins the executor."""
+        return self._thread is None
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """No call starts after this returns (its own thread: waits up to ``timeout_s`` for the current one)."""
+        self._running.clear()
+        if self._thread is not None and self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=timeout_s)
+
+
+class ExecutorLoops:
+    """The periodic tasks that the spinning thread of one context runs between executor events."""
+
+    def __init__(self) -> None:
+        self._tasks: tuple[PeriodicTask, ...] = ()
+
+    def add(self, task: PeriodicTask) -> None:
+        """Run ``task`` from the next :meth:`run_due` on."""
+        self._tasks = (*self._tasks, task)
+
+    def run_due(self) -> float:
+        """Call every task whose deadline has come (each at most once) and return the seconds until
+        the next deadline (``inf`` without tasks); stopped tasks are dropped."""
+        if any(not task.running for task in self._tasks):
+            self._tasks = tuple(task for task in self._tasks if task.running)
+        now = time.monotonic()
+        nearest = float("inf")
+        for task in self._tasks:
+            if now >= task.deadline_s and task.running:
+                task.deadline_s = next_deadline(task.deadline_s, task.period_s, now)
+                task.work()
+                now = time.monotonic()
+            nearest = min(nearest, task.deadline_s)
+        return nearest - now
+
+
+def run_periodic_on_executor(context: Context) -> ExecutorLoops:
+    """Make the periodic work of nodes created afterwards on ``context`` run on its spinning thread."""
+    loops = _LOOPS.get(context)
+    if loops is None:
+        loops = _LOOPS[context] = ExecutorLoops()
+    return loops
+
+
+def executor_loops(context: Context) -> ExecutorLoops | None:
+    """The loops of ``context`` (see :func:`run_periodic_on_executor`), or None: each work has its own thread."""
+    return _LOOPS.get(context)
+
+
+def start_periodic(context: Context, name: str, period_s: float, work: Callable[[], None]) -> PeriodicTask:
+    """Start ``work`` every ``period_s`` for a node on ``context``: on the executor's thread if the
+    process asked for it, else on a new daemon thread called ``name``."""
+    return PeriodicTask(name, period_s, work, executor_loops(context))

@@ -13,9 +13,11 @@ Header stamps are simulated time when ``/clock`` is published, else the node clo
 ``max_future_stamp_s`` ahead of that same time base is not applied (the last command is kept and
 ``command_timeout_s`` keeps running), counted on the ``stamps`` status (WARN).
 
-Integration runs in its own thread that sleeps until each tick deadline (period
-``min(1 ms, 1 / publish_rate_hz)``, as the executor timer had), not in an executor timer: at
-1 kHz the default executor's per-callback cost (DESIGN.md §4) was about a third of the node's CPU.
+Integration ticks on a monotonic-clock schedule (period ``min(1 ms, 1 / publish_rate_hz)``, as
+the executor timer had), not in an executor timer: at 1 kHz the default executor's per-callback
+cost (DESIGN.md §4) was about a third of the node's CPU. Alone in its process the node ticks in
+its own thread; in the composed executable the spinning thread ticks between executor events
+(:mod:`softinduct_ros.nodes.periodic`).
 The executor keeps ``/valve_command`` (handed over as one ``(command, wall time)`` tuple), the
 parameter services and ``/diagnostics``; a lock keeps load changes and the report's counters
 between ticks. Every tick publishes new messages (in the composed executable an in-process
@@ -41,7 +43,7 @@ from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureAr
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
-from softinduct_ros.nodes.periodic import run_periodically
+from softinduct_ros.nodes.periodic import start_periodic
 from softinduct_ros.nodes.runtime import main_for
 from softinduct_ros.sim.bellows_joint import BellowsConfig, BellowsJoint
 from softinduct_ros.sim.continuum import ContinuumConfig, ContinuumManipulator
@@ -150,11 +152,10 @@ class PlantSimNode(SoftinductNode):
         self._next_publish_s = self.bed.time_s
         self._stats = {"steps": 0, "dropped_s": 0.0, "ticks": 0, "late_ticks": 0, "bad_commands": 0}
         self._lock = threading.Lock()
-        self._running = threading.Event()
-        self._running.set()
-        self._thread = threading.Thread(target=self._integrate, name="plant_sim-integration", daemon=True)
         self.create_timer(1.0, self._report)
-        self._thread.start()
+        # a tick every min(1 ms, publish period), on the executor's thread in a composed process
+        self._integration = start_periodic(self.context, "plant_sim-integration", min(1e-3, self._publish_period_s),
+                                           self._locked_tick)
 
     def _constant_fields(self) -> dict[str, list]:
         """The fields every published message repeats (shared, never modified)."""
@@ -195,14 +196,9 @@ class PlantSimNode(SoftinductNode):
             return self._vented
         return command
 
-    def _integrate(self) -> None:
-        """Tick every ``min(1 ms, publish period)`` until closed (the executor timer's period)."""
-        run_periodically(min(1e-3, self._publish_period_s), self._running, self._locked_tick)
-
     def _locked_tick(self) -> None:
         with self._lock:
-            if self._running.is_set():
-                self._tick()
+            self._tick()
 
     def _tick(self) -> None:
         wall = time.monotonic()
@@ -267,13 +263,11 @@ class PlantSimNode(SoftinductNode):
         stats.update(steps=0, ticks=0, late_ticks=0, dropped_s=0.0, bad_commands=0)
 
     def close(self) -> None:
-        """Stop the integration thread (nothing to put in a safe state: the plant is simulated)."""
-        self._running.clear()
-        if self._thread.is_alive() and self._thread is not threading.current_thread():
-            self._thread.join(timeout=2.0)
+        """Stop integrating (nothing to put in a safe state: the plant is simulated)."""
+        self._integration.stop()
 
     def destroy_node(self) -> None:
-        """Stop the integration thread first, also when :meth:`close` was not called."""
+        """Stop integrating first, also when :meth:`close` was not called."""
         self.close()
         super().destroy_node()
 

@@ -30,6 +30,7 @@ except ImportError:  # pragma: no cover - other rclpy builds
 from softinduct_ros.errors import ConfigurationError, SoftinductError
 from softinduct_ros.nodes.intra_process import enable_local_bus
 from softinduct_ros.nodes.parameters import UnknownParameterError
+from softinduct_ros.nodes.periodic import run_periodic_on_executor
 from softinduct_ros.nodes.realtime import apply_realtime_priority, realtime_priority
 from softinduct_ros.paramfile import read_node_parameters
 
@@ -117,6 +118,7 @@ def run_nodes(
     args: Sequence[str] | None = None,
     executor_factory: Callable[[], Executor] = SingleThreadedExecutor,
     local_bus: bool = False,
+    periodic_on_executor: bool = False,
 ) -> int:
     """Create the nodes, spin them until SIGINT/SIGTERM or a stop request, close them cleanly.
 
@@ -130,6 +132,9 @@ def run_nodes(
         executor_factory: the executor to spin the nodes with (single-threaded with ``local_bus``).
         local_bus: deliver messages between these nodes in-process
             (:mod:`softinduct_ros.nodes.intra_process`) instead of through DDS.
+        periodic_on_executor: run the nodes' periodic work (the reader's polls, the plant's ticks)
+            on the spinning thread between executor events instead of on threads of their own
+            (:mod:`softinduct_ros.nodes.periodic`).
 
     Returns:
         The process exit status: 0 on a clean stop, 2 when rcl refused the command line (a
@@ -152,6 +157,7 @@ def run_nodes(
         return 2
     _install_signal_handlers(stop)
     bus = enable_local_bus(rclpy.get_default_context()) if local_bus else None
+    loops = run_periodic_on_executor(rclpy.get_default_context()) if periodic_on_executor else None
     nodes: list[Node] = []
     try:
         for factory in factories:
@@ -165,7 +171,8 @@ def run_nodes(
         if bus is not None:
             bus.bind(executor)
         while not stop.requested and rclpy.ok():
-            executor.spin_once(timeout_sec=_WAIT_PERIOD_S)
+            wait_s = _WAIT_PERIOD_S if loops is None else min(_WAIT_PERIOD_S, max(0.0, loops.run_due()))
+            executor.spin_once(timeout_sec=wait_s)
             if bus is not None:
                 bus.raise_failure()
     except SoftinductError as err:

@@ -27,6 +27,8 @@ def test_arguments_before_ros_args_choose_nodes_and_executor() -> None:
     assert parsed.names == ["ldc1614_reader", "calibration"] and parsed.executor is ExecutorKind.SINGLE
     assert parsed.intra_process and parsed.switch_interval_s == DEFAULT_SWITCH_INTERVAL_S
     assert parsed.overrides == () and parsed.ros_arguments() == []
+    assert parsed.periodic_on_executor  # the default: polls and ticks on the spinning thread
+    assert not parse_arguments(["--nodes", "plant_sim", "--periodic", "thread"]).periodic_on_executor
 
 
 def test_param_sets_one_node_parameter_after_the_parameter_files() -> None:

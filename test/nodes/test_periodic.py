@@ -1,11 +1,13 @@
-"""The periodic loop of the reader's and plant_sim's threads."""
+"""The periodic work of the reader and plant_sim: on threads of their own or on the spinning thread."""
 
 from __future__ import annotations
 
 import threading
 import time
 
-from softinduct_ros.nodes.periodic import run_periodically
+import pytest
+
+from softinduct_ros.nodes.periodic import ExecutorLoops, PeriodicTask, run_periodically
 
 
 def test_the_loop_runs_until_the_event_is_cleared() -> None:
@@ -36,3 +38,58 @@ def test_a_stall_makes_up_at_most_one_period() -> None:
     # After the stall the loop catches up one period (calls 2 and 3 at once), then keeps the period
     # again: call 4 waits about 10 ms, where a loop making up the whole backlog would fire 20 at once.
     assert calls[3] - calls[1] >= 0.005
+
+
+def _loops_with(period_s: float, work) -> tuple[ExecutorLoops, PeriodicTask]:
+    loops = ExecutorLoops()
+    return loops, PeriodicTask("test", period_s, work, loops)
+
+
+def test_on_the_executor_a_task_runs_when_due_and_the_loop_says_when_the_next_is() -> None:
+    calls = []
+    loops, task = _loops_with(0.01, lambda: calls.append(threading.get_ident()))
+    assert task.on_executor
+    first_wait = loops.run_due()
+    assert calls == [] and 0.0 < first_wait <= 0.01  # the first call comes one period after the start
+    time.sleep(first_wait + 0.001)
+    wait = loops.run_due()
+    assert calls == [threading.get_ident()]  # on the calling (spinning) thread
+    assert 0.0 < wait <= 0.01
+
+
+def test_on_the_executor_a_stall_makes_up_at_most_one_period() -> None:
+    calls = []
+    loops, task = _loops_with(0.01, lambda: calls.append(time.monotonic()))
+    time.sleep(0.2)  # 20 periods late
+    for _ in range(3):
+        loops.run_due()
+    # late: one call, then one catch-up call at once, then the period again (a third call now
+    # would mean the backlog is being made up)
+    assert len(calls) == 2
+    assert 0.005 <= loops.run_due() <= 0.01
+
+
+def test_a_stopped_task_is_not_called_again_and_leaves_the_loop() -> None:
+    calls = []
+    loops, task = _loops_with(0.001, lambda: calls.append(1))
+    task.stop()
+    time.sleep(0.005)
+    assert loops.run_due() == float("inf") and calls == []
+
+
+def test_a_task_of_its_own_runs_on_a_thread_until_stopped() -> None:
+    threads = []
+    task = PeriodicTask("own-thread", 0.001, lambda: threads.append(threading.get_ident()), None)
+    deadline = time.monotonic() + 5.0
+    while len(threads) < 3 and time.monotonic() < deadline:
+        time.sleep(0.005)
+    task.stop()
+    count = len(threads)
+    time.sleep(0.01)
+    assert not task.on_executor and count >= 3 and len(threads) == count
+    assert threading.get_ident() not in threads
+
+
+def test_a_non_positive_period_is_refused() -> None:
+    with pytest.raises(ValueError, match="must be > 0"):
+        PeriodicTask("bad", 0.0, lambda: None, None)
