@@ -2,10 +2,12 @@
 # graph, arguments and parameter files as revolute_sim.launch.yaml, run by the composed
 # executable (softinduct_ros.nodes.composed) under the events executor with in-process delivery.
 # No message of the graph crosses DDS (the recorder gets each message's bytes in-process); a
-# tool in another process (ros2 topic echo, a second recorder) still sees every topic. Measured
-# against the other deployments in docs/performance.md: at sensing 500 Hz / control 250 Hz the
-# whole graph takes under one core with no loss. The trade-off: the recorder's disk writes run
-# on the control loop's thread, so a slow disk delays control (the composed deployment keeps the
+# tool in another process (ros2 topic echo, a second recorder) still sees every topic. The
+# reader's polls and the plant's ticks run on the spinning thread (composed --periodic executor),
+# so each scan reaches the valve command in one call. Measured against the other deployments in
+# docs/performance.md: at sensing 500 Hz / control 250 Hz the whole graph takes about half a core
+# with no loss, at 1 kHz 0.8-0.9 core with an e2e p99 under 1 ms. The trade-off: the recorder's
+# disk writes run on the control loop's thread, so a slow disk delays control (the composed deployment keeps the
 # recorder apart; use it, or revolute_sim_composed.launch.yaml, where that matters).
 #
 #   softinduct launch launch/revolute_sim_all_in_one.launch.yaml [params:=FILE] [steps:=N] ...
