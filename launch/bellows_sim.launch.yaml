@@ -25,6 +25,9 @@ launch:
   - arg: {name: seed, default: "0", description: "plant noise seed"}
   - arg: {name: bag_dir, default: bags, description: "where the recorder writes"}
   - arg: {name: bag_name, default: "", description: "bag folder name (empty: timestamped)"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the sensing-to-valve nodes (0: normal scheduling; needs permission)"}
+  - arg: {name: recorder_priority, default: "0", description: "SCHED_FIFO priority of the recorder (keep it below the chain's)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
@@ -39,6 +42,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: ldc1614_reader
+      args: "--realtime-priority $(var realtime_priority)"
       name: ldc1614_reader
       param:
         - {from: "$(var config)/ldc1614_reader.yaml"}
@@ -46,6 +50,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: joint_estimator
+      args: "--realtime-priority $(var realtime_priority)"
       name: joint_estimator
       param:
         - {from: "$(var config)/joint_estimator.yaml"}
@@ -54,6 +59,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: controller
+      args: "--realtime-priority $(var realtime_priority)"
       name: controller
       param:
         - {from: "$(var config)/controller.yaml"}
@@ -63,6 +69,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: pneumatics
+      args: "--realtime-priority $(var realtime_priority)"
       name: pneumatics
       param:
         - {from: "$(var config)/pneumatics.yaml"}
@@ -82,6 +89,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: recorder
+      args: "--realtime-priority $(var recorder_priority)"
       name: recorder
       param:
         - {from: "$(var config)/recorder.yaml"}

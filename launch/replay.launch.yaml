@@ -24,11 +24,14 @@ launch:
   - arg: {name: rate, default: "1.0", description: "playback speed factor"}
   - arg: {name: topics, default: "[/inductance, /pressures]",
           description: "recorded topics to play (YAML list; the re-computed ones must not be among them)"}
+  - arg: {name: realtime_priority, default: "0",
+          description: "SCHED_FIFO priority 1-99 of the player and the re-processing nodes (0: normal scheduling; needs permission)"}
   - let: {name: config, value: "$(find-pkg-share softinduct_ros)/config"}
 
   - node:
       pkg: softinduct_ros
       exec: player
+      args: "--realtime-priority $(var realtime_priority)"
       name: player
       on_exit: shutdown
       param:
@@ -40,6 +43,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: calibration
+      args: "--realtime-priority $(var realtime_priority)"
       name: calibration
       param:
         - {from: "$(var config)/calibration.yaml"}
@@ -49,6 +53,7 @@ launch:
   - node:
       pkg: softinduct_ros
       exec: joint_estimator
+      args: "--realtime-priority $(var realtime_priority)"
       name: joint_estimator
       param:
         - {from: "$(var config)/joint_estimator.yaml"}

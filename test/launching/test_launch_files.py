@@ -128,8 +128,8 @@ def test_checker_reports_unknown_mistyped_and_out_of_range_values(tmp_path: Path
     assert [p.split()[0] for p in problems] == ["rate_hz", "unknown", "stale_after_s"]
 
 
-@pytest.mark.parametrize("name", ["revolute_sim", "revolute_sim_composed", "revolute_hw", "continuum_hw",
-                                  "bellows_hw"])
+@pytest.mark.parametrize("name", ["revolute_sim", "revolute_sim_composed", "revolute_hw", "continuum_sim",
+                                  "continuum_hw", "bellows_sim", "bellows_hw"])
 def test_realtime_priority_reaches_the_chain_and_the_recorder_its_own(name: str) -> None:
     path = LAUNCH_DIR / f"{name}.launch.yaml"
     arguments = {**REQUIRED_ARGUMENTS.get(path.name, {}), "realtime_priority": "50", "recorder_priority": "40"}
@@ -143,6 +143,14 @@ def test_realtime_priority_reaches_the_chain_and_the_recorder_its_own(name: str)
     assert len(chain) >= 4 and {priorities[n] for n in chain} == {"50"}
     assert priorities["recorder"] == "40" and priorities["reference"] is None
     assert priorities.get("plant_sim") is None
+
+
+def test_replay_gives_the_player_and_the_reprocessing_nodes_the_realtime_priority() -> None:
+    path = LAUNCH_DIR / "replay.launch.yaml"
+    nodes = load_launch_file(path, {**REQUIRED_ARGUMENTS.get(path.name, {}), "realtime_priority": "50"}).nodes
+    priorities = {name: list(node.arguments)[list(node.arguments).index("--realtime-priority") + 1]
+                  for node in nodes for name in _node_names(node)}
+    assert priorities == {"player": "50", "calibration": "50", "joint_estimator": "50"}
 
 
 def test_the_all_in_one_process_takes_the_realtime_priority() -> None:
