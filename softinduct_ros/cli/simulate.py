@@ -1,17 +1,19 @@
-"""``softinduct simulate``: run a simulated test bed in-process, scripted or closed-loop.
+"""``softinduct simulate``: run a simulated test bed in-process, closed-loop or scripted.
 
-Scripted (open-loop) protocols::
+Closed loop (the default): the seed's step protocol with the seed's controller for the bed,
+through the same cores as the ROS graph (:mod:`softinduct_ros.experiments.closed_loop`),
+calibrated from a params file (default ``config/experiments/<bed>.yaml``, written by
+``--calibrate-to``)::
 
-    softinduct simulate continuum --protocol calibration --duration 60 --seed 3 --record bags/cal --json
-    softinduct simulate bellows --protocol lateral --json     # §6.4.2: three levelled ~14 mm offsets
-
-Closed loop (any closed-loop option selects it): the seed's step protocol through the same cores
-as the ROS graph (:mod:`softinduct_ros.experiments.closed_loop`), calibrated from a params file
-(default ``config/experiments/<bed>.yaml``, written by ``--calibrate-to``)::
-
+    softinduct simulate revolute --json                       # Smart Braid feedback, Table 5.3 PID
     softinduct simulate revolute --controller revolute_pid --feedback estimate --load-torque 0.65 --json
     softinduct simulate bellows --mass 9 --record bags/bellows9 && softinduct report bags/bellows9
     softinduct simulate continuum --calibrate-to config/experiments/continuum.yaml
+
+Scripted (open-loop) valve sequences, selected by ``--protocol`` or ``--duration``::
+
+    softinduct simulate continuum --protocol calibration --duration 60 --seed 3 --record bags/cal --json
+    softinduct simulate bellows --protocol lateral --json     # §6.4.2: three levelled ~14 mm offsets
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ _GAINS_NOTE = {
     BedKind.BELLOWS: "bellows: seed a_p, k_p; k_d is 0 (0 kg) or 0.1 (9 kg) by load case unless bellows.kd is set",
 }
 _CLOSED_LOOP_OPTIONS = ("controller", "feedback", "load_torque", "mass", "steps", "step_duration", "params")
+_SCRIPTED_OPTIONS = ("protocol", "duration")
 
 
 #: Experiment extras that the summary passes through (set-point peak, preload, error budget).
@@ -69,16 +72,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``simulate`` to the top-level parser."""
     parser = subparsers.add_parser("simulate", help="run a simulated test bed (revolute, continuum, bellows)")
     parser.add_argument("bed", choices=[k.value for k in BedKind], help="which test bed of the seed")
-    parser.add_argument("--protocol", choices=[p.value for p in ProtocolKind], default=ProtocolKind.CALIBRATION.value,
-                        help="scripted valve-command sequence (default: calibration; lateral: the bellows "
-                             "joint's §6.4.2 string test with an operator levelling it by the IMU)")
-    parser.add_argument("--duration", type=float, default=None, metavar="S",
-                        help="simulated seconds of a scripted run (default: the whole protocol)")
+    scripted = parser.add_argument_group("scripted valve sequence (either of these runs it instead of the closed loop)")
+    scripted.add_argument("--protocol", choices=[p.value for p in ProtocolKind], default=None,
+                          help="scripted valve-command sequence (calibration when only --duration is given; "
+                               "lateral: the bellows joint's §6.4.2 string test with an operator levelling it by "
+                               "the IMU)")
+    scripted.add_argument("--duration", type=float, default=None, metavar="S",
+                          help="simulated seconds of a scripted run (default: the whole protocol)")
     parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
     parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                         help="write a rosbag2 MCAP bag of the graph's topics to this new folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    loop = parser.add_argument_group("closed loop (any of these runs the seed's step protocol)")
+    loop = parser.add_argument_group("closed loop (the default: the seed's step protocol and controller)")
     loop.add_argument("--controller", choices=[m.value for m in ControllerMode], default=None,
                       help="controller (default: the seed's: revolute_pid, continuum_rate, bellows_rate)")
     loop.add_argument("--feedback", choices=[f.value for f in FeedbackKind], default=None,
@@ -99,15 +104,23 @@ def _handle(args: argparse.Namespace) -> int:
     kind = BedKind(args.bed)
     if args.calibrate_to is not None:
         return _calibrate(args, kind)
-    if any(getattr(args, name) is not None for name in _CLOSED_LOOP_OPTIONS):
-        return _closed_loop(args, kind)
-    return _scripted(args, kind)
+    loop_options = [name for name in _CLOSED_LOOP_OPTIONS if getattr(args, name) is not None]
+    scripted_options = [name for name in _SCRIPTED_OPTIONS if getattr(args, name) is not None]
+    if loop_options and scripted_options:
+        raise SimConfigError(
+            f"{_flags(scripted_options)} run a scripted valve sequence and {_flags(loop_options)} the closed loop; "
+            "give options of one kind")
+    return _scripted(args, kind) if scripted_options else _closed_loop(args, kind)
+
+
+def _flags(names: list[str]) -> str:
+    return ", ".join(f"--{name.replace('_', '-')}" for name in names)
 
 
 def _scripted(args: argparse.Namespace, kind: BedKind) -> int:
     if args.duration is not None and not args.duration > 0.0:
         raise SimConfigError(f"--duration {args.duration} must be > 0 s")
-    protocol = ProtocolKind(args.protocol)
+    protocol = ProtocolKind(args.protocol or ProtocolKind.CALIBRATION.value)
     bed = build_bed(kind, seed=args.seed)
     schedule = schedule_for(kind, protocol, bed.max_pressure_pa)
     recorder = None

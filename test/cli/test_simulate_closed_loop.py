@@ -47,6 +47,9 @@ def test_a_recorded_run_reports_the_same_numbers(tmp_path: Path, capsys: pytest.
     (["bellows", "--load-torque", "0.65"], "--load-torque applies to the revolute"),
     (["continuum", "--controller", "revolute_pid"], "cannot run the revolute controller"),
     (["revolute", "--steps", "0"], "steps = 0"),
+    (["revolute", "--protocol", "calibration", "--steps", "2"],
+     "--protocol run a scripted valve sequence and --steps the closed loop"),
+    (["bellows", "--duration", "1", "--mass", "9"], "--duration run a scripted valve sequence and --mass"),
 ])
 def test_invalid_closed_loop_options_are_refused(argv: list[str], match: str,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
@@ -66,3 +69,13 @@ def test_calibrate_to_writes_a_loadable_params_file(tmp_path: Path, capsys: pyte
     assert calibration.continuum_model is not None and calibration.feedforward is not None
     assert summary["fit_eq_5_11_r_squared"] > 0.99
     assert summary["verification_angle_rms_rad"] < 0.02
+
+
+@pytest.mark.slow
+def test_without_options_the_revolute_bed_runs_the_seeds_protocol_and_meets_its_figure(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    # the seed's defaults: Smart Braid feedback, the Table 5.3 PIDs, 21 pseudo-random 10 s steps
+    summary = _run(capsys, "revolute", "--json")
+    assert (summary["controller"], summary["feedback"], summary["steps"]) == ("revolute_pid", "estimate", 21)
+    assert summary["steady_state_rms_deg"] <= 1.73  # the seed's steady-state RMS (Table 5.3 loop)
+    assert summary["max_valve_pressure_pa"] <= 0.31e6
