@@ -14,6 +14,7 @@ controller:
     stale_after_s: 0.1
     on_stale: fallback                # fallback (invalid_input policy) | silence (pneumatics watchdog)
     invalid_input: hold               # hold | neutral | vent
+    invalid_hold_limit_s: 1.0         # hold at most this long [s], then the neutral command (1e9: hold for good)
     diagnostics_period_s: 0.5
     # Revolute joint, Table 5.3: Smart Braid feedback (revolute.k*) and encoder feedback (revolute.encoder_k*)
     revolute.kp: 18.15

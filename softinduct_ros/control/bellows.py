@@ -18,6 +18,7 @@ command (``InvalidInputPolicy.NEUTRAL``) is ``P_base`` on all four bellows (stra
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -30,7 +31,7 @@ from softinduct_ros.control.checks import (
     require_ordered,
     require_positive,
 )
-from softinduct_ros.control.loop import InvalidInputPolicy
+from softinduct_ros.control.loop import InvalidInputPolicy, require_hold_limit
 from softinduct_ros.control.rate import RateCommand, RateController, RateGains
 
 __all__ = [
@@ -56,6 +57,7 @@ class BellowsConfig:
         base_pressure_pa: ``P_base``, Pa (0.2 MPa).
         max_pressure_pa: Pressure clip, Pa (0.41 MPa).
         invalid_input: Fallback on invalid inputs.
+        hold_limit_s: Longest ``HOLD`` of invalid inputs in a row, then the neutral command, s.
     """
 
     pressure_per_angle_pa_per_rad: float = 0.084e6
@@ -65,8 +67,10 @@ class BellowsConfig:
     base_pressure_pa: float = 0.2e6
     max_pressure_pa: float = 0.41e6
     invalid_input: InvalidInputPolicy = InvalidInputPolicy.HOLD
+    hold_limit_s: float = math.inf
 
     def __post_init__(self) -> None:
+        require_hold_limit("BellowsConfig", self.hold_limit_s)
         require_positive(
             "BellowsConfig", "pressure_per_angle_pa_per_rad", self.pressure_per_angle_pa_per_rad
         )
@@ -111,7 +115,8 @@ class BellowsRateController(RateController):
         gains = RateGains(
             config.pressure_per_angle_pa_per_rad, config.kp_per_s, config.kd, config.delta_limit_pa
         )
-        super().__init__(2, 4, gains, config.derivative_window, config.invalid_input)
+        super().__init__(2, 4, gains, config.derivative_window, config.invalid_input,
+                         config.hold_limit_s)
 
     @property
     def config(self) -> BellowsConfig:

@@ -110,7 +110,7 @@ def _prefixed(prefix: str, config: Any, names: Sequence[str]) -> dict[str, Any]:
 #: Every parameter the controller core reads, with its default (seed values: Tables 5.1-5.4, §6.4.3).
 CONTROLLER_DEFAULTS: Mapping[str, Any] = MappingProxyType({
     "mode": ControllerMode.REVOLUTE_JOINT.value, "feedback": "estimate",
-    "invalid_input": InvalidInputPolicy.HOLD.value,
+    "invalid_input": InvalidInputPolicy.HOLD.value, "invalid_hold_limit_s": 1.0,
     "revolute.kp": SMART_BRAID_PID.kp, "revolute.ki": SMART_BRAID_PID.ki, "revolute.kd": SMART_BRAID_PID.kd,
     "revolute.encoder_kp": ENCODER_PID.kp, "revolute.encoder_ki": ENCODER_PID.ki,
     "revolute.encoder_kd": ENCODER_PID.kd, "revolute.joint_gain_scale": JOINT_GAIN_SCALE,
@@ -160,7 +160,8 @@ def _revolute_common(values: Mapping[str, Any]) -> dict[str, Any]:
     return {"geometry": geometry, "preload_n": values["revolute.preload_n"], "feedback": _feedback_source(values),
             "derivative_window": values["revolute.derivative_window"],
             "max_pressure_pa": values["revolute.max_pressure_pa"],
-            "invalid_input": InvalidInputPolicy(values["invalid_input"])}
+            "invalid_input": InvalidInputPolicy(values["invalid_input"]),
+            "hold_limit_s": values["invalid_hold_limit_s"]}
 
 
 def controller_configs(values: Mapping[str, Any]) -> dict[ControllerMode, Any]:
@@ -169,8 +170,11 @@ def controller_configs(values: Mapping[str, Any]) -> dict[ControllerMode, Any]:
     preload_limit = values["revolute.preload_integral_limit_n"]
     preload = PidConfig(ki=values["revolute.preload_ki"], integral_min=-preload_limit, integral_max=preload_limit)
     policy = InvalidInputPolicy(values["invalid_input"])
-    continuum = ContinuumConfig(*(values[f"continuum.{name}"] for name in _CONTINUUM_FIELDS), invalid_input=policy)
-    bellows = BellowsConfig(*(values[f"bellows.{name}"] for name in _BELLOWS_FIELDS), invalid_input=policy)
+    hold = values["invalid_hold_limit_s"]
+    continuum = ContinuumConfig(*(values[f"continuum.{name}"] for name in _CONTINUUM_FIELDS), invalid_input=policy,
+                                hold_limit_s=hold)
+    bellows = BellowsConfig(*(values[f"bellows.{name}"] for name in _BELLOWS_FIELDS), invalid_input=policy,
+                            hold_limit_s=hold)
     return {
         ControllerMode.REVOLUTE_PID: RevolutePidConfig(pid=_revolute_pid(values, ControllerMode.REVOLUTE_PID),
                                                        **common),

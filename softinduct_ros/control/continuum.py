@@ -35,6 +35,7 @@ from softinduct_ros.control.loop import (
     ControllerStatus,
     InvalidInputPolicy,
     fallback_command,
+    require_hold_limit,
 )
 from softinduct_ros.control.rate import RateCommand, RateController, RateGains
 
@@ -60,6 +61,7 @@ class ContinuumConfig:
         base_pressure_pa: ``P_base``, Pa (0.05 MPa, §5.3.2).
         max_pressure_pa: Pressure clip, Pa (0.20 MPa, §5.3.4).
         invalid_input: Fallback on invalid inputs.
+        hold_limit_s: Longest ``HOLD`` of invalid inputs in a row, then the neutral command, s.
     """
 
     rate_gain_per_s: float = 5.0
@@ -68,9 +70,11 @@ class ContinuumConfig:
     base_pressure_pa: float = 0.05e6
     max_pressure_pa: float = 0.20e6
     invalid_input: InvalidInputPolicy = InvalidInputPolicy.HOLD
+    hold_limit_s: float = math.inf
 
     def __post_init__(self) -> None:
         require_non_negative("ContinuumConfig", "rate_gain_per_s", self.rate_gain_per_s)
+        require_hold_limit("ContinuumConfig", self.hold_limit_s)
         require_positive(
             "ContinuumConfig", "angle_per_pressure_rad_per_pa", self.angle_per_pressure_rad_per_pa
         )
@@ -116,7 +120,7 @@ class ContinuumRateController(RateController):
             0.0,
             config.delta_limit_pa,
         )
-        super().__init__(1, 2, gains, 2, config.invalid_input)
+        super().__init__(1, 2, gains, 2, config.invalid_input, config.hold_limit_s)
 
     @property
     def config(self) -> ContinuumConfig:

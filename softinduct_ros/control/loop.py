@@ -15,7 +15,7 @@ from collections.abc import Iterable
 import numpy as np
 from numpy.typing import NDArray
 
-from softinduct_ros.control.errors import ControlError
+from softinduct_ros.control.errors import ControlConfigError, ControlError
 
 __all__ = [
     "ControllerStatus",
@@ -24,6 +24,7 @@ __all__ = [
     "all_finite",
     "classify_dt",
     "fallback_command",
+    "require_hold_limit",
 ]
 
 
@@ -48,7 +49,10 @@ class ControllerStatus(enum.Enum):
 class InvalidInputPolicy(enum.Enum):
     """What a controller sends when its estimate inputs are invalid or non-finite.
 
-    ``HOLD`` repeats the last command (0 Pa before the first valid cycle); ``NEUTRAL`` sends the
+    ``HOLD`` repeats the last command (0 Pa before the first valid cycle) for at most the
+    controller's ``hold_limit_s`` of invalid input in a row, then sends the neutral command (an
+    estimate that stays invalid, e.g. a joint driven beyond the calibrated range, must not freeze
+    the pressures for good; inf: hold forever); ``NEUTRAL`` sends the
     controller's zero-differential command (revolute: the preload forces at the neutral lengths;
     continuum/bellows: the base pressure on every actuator); ``VENT`` sends 0 Pa. In every case
     the integrators are frozen and the derivative windows restart at the next valid sample.
@@ -77,13 +81,23 @@ def classify_dt(dt_s: float) -> DtKind:
     return DtKind.ZERO if dt_s == 0.0 else DtKind.STEP
 
 
+def require_hold_limit(owner: str, value: float) -> None:
+    """``hold_limit_s`` must be >= 0 s (inf: hold forever); raise ControlConfigError otherwise."""
+    if not (isinstance(value, (int, float)) and value >= 0.0):
+        raise ControlConfigError(f"{owner}.hold_limit_s = {value!r} must be >= 0 s (inf: hold forever)")
+
+
 def all_finite(values: Iterable[float] | NDArray[np.float64]) -> bool:
     """True when every value is a finite number."""
     return bool(np.all(np.isfinite(np.asarray(values, dtype=float))))
 
 
 def fallback_command(
-    policy: InvalidInputPolicy, last_pa: NDArray[np.float64], neutral_pa: NDArray[np.float64]
+    policy: InvalidInputPolicy,
+    last_pa: NDArray[np.float64],
+    neutral_pa: NDArray[np.float64],
+    held_s: float = 0.0,
+    hold_limit_s: float = math.inf,
 ) -> tuple[NDArray[np.float64], ControllerStatus]:
     """The command and status for a cycle with invalid inputs (see :class:`InvalidInputPolicy`).
 
@@ -91,7 +105,11 @@ def fallback_command(
         policy: The configured fallback.
         last_pa: Last command sent, shape (n,), Pa.
         neutral_pa: The controller's neutral command, shape (n,), Pa.
+        held_s: How long the inputs have been invalid in a row, s.
+        hold_limit_s: Longest ``HOLD``, s; beyond it the neutral command is sent.
     """
+    if policy is InvalidInputPolicy.HOLD and held_s > hold_limit_s:
+        policy = InvalidInputPolicy.NEUTRAL
     if policy is InvalidInputPolicy.HOLD:
         pressure = np.array(last_pa, dtype=float)
     elif policy is InvalidInputPolicy.NEUTRAL:

@@ -88,6 +88,7 @@ class RateController(abc.ABC):
         gains: Rate law and bound.
         derivative_window: Samples in the ``e_dot`` regression (>= 2).
         invalid_input: Fallback on invalid inputs.
+        hold_limit_s: Longest ``HOLD`` of invalid inputs in a row before the neutral command, s.
     """
 
     def __init__(
@@ -97,9 +98,12 @@ class RateController(abc.ABC):
         gains: RateGains,
         derivative_window: int,
         invalid_input: InvalidInputPolicy,
+        hold_limit_s: float = math.inf,
     ) -> None:
         self._gains = gains
         self._invalid_input = invalid_input
+        self._hold_limit_s = hold_limit_s
+        self._held_s = 0.0
         self._derivative = WindowedDerivative(derivative_window, DerivativeMethod.REGRESSION)
         self._time_s = 0.0
         self._delta = np.zeros(n_components)
@@ -131,9 +135,12 @@ class RateController(abc.ABC):
         self._delta = np.clip(start, -limit, limit)
         self._derivative.reset()
 
-    def _fallback(self) -> RateCommand:
+    def _fallback(self, dt_s: float) -> RateCommand:
+        if math.isfinite(dt_s):
+            self._held_s += dt_s
         neutral = self._pressures(np.zeros_like(self._delta))
-        pressure, status = fallback_command(self._invalid_input, self._last.pressure_pa, neutral)
+        pressure, status = fallback_command(self._invalid_input, self._last.pressure_pa, neutral,
+                                            self._held_s, self._hold_limit_s)
         self._derivative.reset()
         self._last = self._last._replace(pressure_pa=pressure, status=status)
         return self._last
@@ -157,7 +164,8 @@ class RateController(abc.ABC):
             return self._last._replace(status=ControllerStatus.ZERO_DT)
         all_valid = valid if isinstance(valid, bool) else bool(np.all(valid))
         if kind is DtKind.NONFINITE or not all(math.isfinite(v) for v in (*reference, *estimate)) or not all_valid:
-            return self._fallback()
+            return self._fallback(dt_s)
+        self._held_s = 0.0
         self._time_s += dt_s
         error = [r - e for r, e in zip(reference, estimate)]
         rate = self._derivative.update_values(self._time_s, error)

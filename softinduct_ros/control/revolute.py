@@ -56,6 +56,7 @@ from softinduct_ros.control.loop import (
     InvalidInputPolicy,
     classify_dt,
     fallback_command,
+    require_hold_limit,
 )
 from softinduct_ros.control.pid import DerivativeSource, PidConfig, PidState, pid_step
 
@@ -183,9 +184,11 @@ class _RevoluteCommon:
     derivative_window: int = 5
     max_pressure_pa: float = 0.31e6
     invalid_input: InvalidInputPolicy = InvalidInputPolicy.HOLD
+    hold_limit_s: float = math.inf
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
+        require_hold_limit(owner, self.hold_limit_s)
         if not isinstance(self.geometry, RevoluteGeometry):
             raise ControlConfigError(f"{owner}.geometry must be a RevoluteGeometry")
         require_non_negative(owner, "preload_n", self.preload_n)
@@ -304,6 +307,7 @@ class _RevoluteController(abc.ABC):
         self._compliance = config.geometry.connection_compliance_m_per_n
         self._radius_m = config.geometry.pulley_radius_m
         self._states = (PidState(), PidState())
+        self._held_s = 0.0
         self._last = RevoluteCommand(
             np.zeros(2), np.zeros(2), np.zeros(2), math.nan, ControllerStatus.OK
         )
@@ -345,12 +349,16 @@ class _RevoluteController(abc.ABC):
         return [reference_rad - ((n1 - lengths[0]) + -(forces[0] * c1)) / r,
                 reference_rad - ((lengths[1] - n2) + forces[1] * c2) / r]
 
-    def _fallback(self) -> RevoluteCommand:
+    def _fallback(self, dt_s: float) -> RevoluteCommand:
+        if math.isfinite(dt_s):
+            self._held_s += dt_s
         neutral_pa = self._pressures([self._config.preload_n] * 2, self._neutral)
         pressure, status = fallback_command(
             self._config.invalid_input,
             self._last.pressure_pa,
             np.zeros(2) if neutral_pa is None else np.array(neutral_pa),
+            self._held_s,
+            self._config.hold_limit_s,
         )
         self._derivative.reset()
         self._last = self._last._replace(pressure_pa=pressure, preload_n=math.nan, status=status)
@@ -391,12 +399,13 @@ class _RevoluteController(abc.ABC):
         errors = self._errors(reference_rad, lengths, forces, angle_rad) if finite else None
         all_valid = valid if isinstance(valid, bool) else bool(np.all(valid))
         if kind is DtKind.NONFINITE or errors is None or not all_valid:
-            return self._fallback()
+            return self._fallback(dt_s)
         self._time_s += dt_s
         desired, pending = self._control(errors, forces, dt_s)
         pressure = self._pressures(desired, lengths)
         if pressure is None:
-            return self._fallback()
+            return self._fallback(dt_s)
+        self._held_s = 0.0
         self._states = pending
         self._last = RevoluteCommand(
             np.array(pressure), np.array(desired), np.array(errors), min(forces), ControllerStatus.OK

@@ -106,6 +106,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         choices=("fallback", "silence")),
     _ro("diagnostics_period_s", float, 0.5, "period of /diagnostics", "s", min_value=0.01, max_value=10.0),
     _gain("invalid_input", "command on invalid feedback", choices=tuple(p.value for p in InvalidInputPolicy)),
+    _gain("invalid_hold_limit_s", "invalid_input hold: longest hold, then the neutral command (1e9: for good)", "s",
+          min_value=0.0),
     _gain("revolute.kp", "PID proportional gain, Smart Braid feedback (Table 5.3)", "N/rad"),
     _gain("revolute.ki", "PID integral gain, Smart Braid feedback (Table 5.3)", "N/(rad s)"),
     _gain("revolute.kd", "PID derivative gain, Smart Braid feedback (Table 5.3)", "N s/rad"),

@@ -117,3 +117,24 @@ def test_invalid_config_rejected():
         ControlConfigError, match="base_pressure_pa = 300000.0 must be < max_pressure_pa"
     ):
         ContinuumConfig(base_pressure_pa=0.3e6)
+
+
+def test_a_hold_lasts_at_most_its_limit_then_the_base_pressures_go_out_until_valid_again():
+    # an estimate that stays invalid (the tip beyond the calibrated range) must not freeze the
+    # pressures for good: after hold_limit_s the neutral command (P_base on both) lets the spine
+    # straighten back into range
+    controller = ContinuumRateController(ContinuumConfig(hold_limit_s=0.102))
+    first = controller.update(0.5, 0.0, DT)
+    statuses = [controller.update(0.5, math.nan, DT) for _ in range(40)]  # 0.16 s invalid
+    held = [c for c in statuses if c.status is ControllerStatus.HOLD]
+    neutral = [c for c in statuses if c.status is ControllerStatus.NEUTRAL]
+    assert len(held) == 25 and len(neutral) == 15  # 25 x 4 ms = 0.1 s <= 0.102 s held, then neutral
+    np.testing.assert_allclose(held[-1].pressure_pa, first.pressure_pa)
+    np.testing.assert_allclose(neutral[0].pressure_pa, [CONFIG.base_pressure_pa] * 2)
+    assert controller.update(0.5, 0.0, DT).status is ControllerStatus.OK
+    assert controller.update(0.5, math.nan, DT).status is ControllerStatus.HOLD  # the count restarted
+
+
+def test_a_negative_hold_limit_is_refused():
+    with pytest.raises(ControlConfigError, match="hold_limit_s"):
+        ContinuumConfig(hold_limit_s=-1.0)

@@ -48,3 +48,16 @@ def test_fallback_command(policy, expected, status):
 def test_require_ordered_rejects_nan():
     with pytest.raises(ControlConfigError, match="must be a number"):
         require_ordered("X", "lo", math.nan, "hi", 1.0)
+
+
+def test_a_hold_longer_than_its_limit_becomes_the_neutral_command():
+    last, neutral = np.array([1.0, 2.0]), np.array([5.0, 5.0])
+    within, status = fallback_command(InvalidInputPolicy.HOLD, last, neutral, held_s=1.0, hold_limit_s=1.0)
+    np.testing.assert_allclose(within, last)
+    assert status is ControllerStatus.HOLD
+    beyond, status = fallback_command(InvalidInputPolicy.HOLD, last, neutral, held_s=1.001, hold_limit_s=1.0)
+    np.testing.assert_allclose(beyond, neutral)
+    assert status is ControllerStatus.NEUTRAL
+    vent, status = fallback_command(InvalidInputPolicy.VENT, last, neutral, held_s=5.0, hold_limit_s=1.0)
+    np.testing.assert_allclose(vent, [0.0, 0.0])
+    assert status is ControllerStatus.VENT

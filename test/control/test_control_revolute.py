@@ -249,3 +249,18 @@ def test_invalid_configs_are_rejected(build, match):
 def test_non_callable_force_to_pressure_is_rejected():
     with pytest.raises(ControlConfigError, match="must be callable"):
         RevolutePidController(RevolutePidConfig(geometry=STIFF), 3.0)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("kind", sorted(CONTROLLERS))
+def test_a_hold_beyond_its_limit_sends_the_preload_at_the_neutral_lengths(kind):
+    controller = CONTROLLERS[kind](hold_limit_s=0.01)
+    forces = np.array([10.0, 10.0])
+    lengths = lengths_for(STIFF, (0.0, 0.0), forces)
+    first = controller.update(0.1, lengths, forces, DT)
+    held = controller.update(0.1, lengths, forces, DT, valid=False)  # 4 ms invalid
+    assert held.status is ControllerStatus.HOLD
+    np.testing.assert_allclose(held.pressure_pa, first.pressure_pa)
+    for _ in range(2):
+        command = controller.update(0.1, lengths, forces, DT, valid=False)  # 8, 12 ms
+    assert command.status is ControllerStatus.NEUTRAL
+    np.testing.assert_allclose(command.pressure_pa, [1.0e5, 1.0e5])  # F_pre 10 N x PA_PER_N
