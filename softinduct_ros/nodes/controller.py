@@ -262,7 +262,7 @@ class ControllerNode(SoftinductNode):
         self._reference = self._pick_reference(msg.name, msg.position)
 
     def _received(self, stamp: Any, position: FloatArray, valid: bool, force_n: FloatArray | None) -> None:
-        valid = valid and bool(np.all(np.isfinite(position)))
+        valid = valid and all(map(math.isfinite, position.tolist()))
         self._feedback = Feedback(stamp, time.monotonic(), position, valid, force_n)
         if self.params["rate_hz"] == 0.0:
             self._cycle()
@@ -272,7 +272,8 @@ class ControllerNode(SoftinductNode):
             return
         position = self._pick_feedback(msg.joint_names, msg.position)
         forces = self._pick_forces(msg.actuator_names, msg.actuator_force_n)
-        self._received(msg.header.stamp, position, all(msg.valid), forces if np.all(np.isfinite(forces)) else None)
+        finite = all(map(math.isfinite, forces.tolist()))
+        self._received(msg.header.stamp, position, all(msg.valid), forces if finite else None)
 
     def _on_joint_state(self, msg: JointState) -> None:
         if not self.admit_stamp(msg.header.stamp, "ground truth"):

@@ -140,6 +140,8 @@ class LocalPublisher:
         self.msg_type = msg_type
         self._topic = bus.topic(publisher.topic_name)
         self._serialize = serializer_for(msg_type)
+        # rclpy's get_subscription_count() without its Python-level handle guard, once per publish
+        self._dds_subscriptions = publisher.handle.get_subscription_count
 
     def publish(self, msg: Any) -> None:
         """Deliver ``msg`` (which the caller must not modify afterwards) to every subscriber.
@@ -147,7 +149,7 @@ class LocalPublisher:
         Serialised bytes (the player's) go to DDS and to raw subscribers as they are and are
         deserialised for the other in-process subscribers; a message object is serialised once
         for the raw subscribers."""
-        if self.dds.get_subscription_count():
+        if self._dds_subscriptions():
             self.dds.publish(msg)
         subscribers = self._topic.subscribers
         if not subscribers:

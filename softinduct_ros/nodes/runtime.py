@@ -9,10 +9,12 @@ destroys the nodes and shuts rclpy down.
 
 from __future__ import annotations
 
+import math
 import re
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Sequence
 from types import FrameType
 
@@ -170,7 +172,13 @@ def run_nodes(
             executor.add_node(node)
         if bus is not None:
             bus.bind(executor)
-        while not stop.requested and rclpy.ok():
+        context_checked_s = -math.inf
+        while not stop.requested:
+            now_s = time.monotonic()
+            if now_s - context_checked_s >= _WAIT_PERIOD_S:  # rclpy.ok() once per wait period, not per event
+                if not rclpy.ok():
+                    break
+                context_checked_s = now_s
             wait_s = _WAIT_PERIOD_S if loops is None else min(_WAIT_PERIOD_S, max(0.0, loops.run_due()))
             executor.spin_once(timeout_sec=wait_s)
             if bus is not None:
