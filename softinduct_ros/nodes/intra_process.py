@@ -33,7 +33,6 @@ not negotiated (every in-process subscriber receives every message, in order).
 from __future__ import annotations
 
 import threading
-import weakref
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -48,21 +47,16 @@ from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
 
 from softinduct_ros.nodes.msg_encoder import serializer_for
+from softinduct_ros.nodes.per_context import PerContext
 
 __all__ = ["LocalBus", "LocalPublisher", "LocalSubscription", "bus_for", "enable_local_bus"]
 
 #: Queue length of a subscription whose QoS keeps all messages (history KEEP_ALL).
 _KEEP_ALL_DEPTH = 1000
 
-_BUSES: weakref.WeakKeyDictionary[Context, LocalBus] = weakref.WeakKeyDictionary()
-
-
 def enable_local_bus(context: Context) -> LocalBus:
     """The bus of ``context``, created on first use; nodes made afterwards on it use it."""
-    bus = _BUSES.get(context)
-    if bus is None:
-        bus = _BUSES[context] = LocalBus()
-    return bus
+    return _BUSES.enable(context)
 
 
 def bus_for(context: Context) -> LocalBus | None:
@@ -298,3 +292,6 @@ class LocalBus:
         next node of the chain before it is recorded."""
         with self._lock:
             entry.subscribers = tuple(sorted((*entry.subscribers, subscriber), key=lambda s: s.raw))
+
+
+_BUSES: PerContext[LocalBus] = PerContext(LocalBus)

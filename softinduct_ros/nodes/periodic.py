@@ -24,15 +24,14 @@ from __future__ import annotations
 
 import threading
 import time
-import weakref
 from collections.abc import Callable
 
 from rclpy.context import Context
 
+from softinduct_ros.nodes.per_context import PerContext
+
 __all__ = ["ExecutorLoops", "PeriodicTask", "executor_loops", "next_deadline", "run_periodic_on_executor",
            "run_periodically", "start_periodic"]
-
-_LOOPS: weakref.WeakKeyDictionary[Context, ExecutorLoops] = weakref.WeakKeyDictionary()
 
 
 def next_deadline(due_s: float, period_s: float, now_s: float) -> float:
@@ -116,10 +115,7 @@ class ExecutorLoops:
 
 def run_periodic_on_executor(context: Context) -> ExecutorLoops:
     """Make the periodic work of nodes created afterwards on ``context`` run on its spinning thread."""
-    loops = _LOOPS.get(context)
-    if loops is None:
-        loops = _LOOPS[context] = ExecutorLoops()
-    return loops
+    return _LOOPS.enable(context)
 
 
 def executor_loops(context: Context) -> ExecutorLoops | None:
@@ -131,3 +127,6 @@ def start_periodic(context: Context, name: str, period_s: float, work: Callable[
     """Start ``work`` every ``period_s`` for a node on ``context``: on the executor's thread if the
     process asked for it, else on a new daemon thread called ``name``."""
     return PeriodicTask(name, period_s, work, executor_loops(context))
+
+
+_LOOPS: PerContext[ExecutorLoops] = PerContext(ExecutorLoops)

@@ -137,10 +137,10 @@ def test_a_calibration_of_another_bed_is_refused() -> None:
         run_experiment(ExperimentConfig(ControllerMode.REVOLUTE_PID, steps=1), _calibration(BedKind.CONTINUUM))
 
 
-def _from_vented(estimator: dict) -> ExperimentResult:
+def _from_vented(estimator: dict, controller: dict | None = None) -> ExperimentResult:
     """One step after 3 s with vented muscles (the graph's plant runs before the controller starts)."""
     config = ExperimentConfig(ControllerMode.REVOLUTE_PID, steps=1, step_duration_s=4.0, settle_s=3.0, vented_s=3.0,
-                              estimator_parameters=estimator)
+                              estimator_parameters=estimator, controller_parameters=controller or {})
     return run_experiment(config, _calibration(BedKind.REVOLUTE))
 
 
@@ -152,11 +152,20 @@ def test_the_loop_starts_from_vented_muscles_with_revolute_sims_redundancy_check
     assert _steady_deg(result) < 1.73 + 2 * 0.69
 
 
-def test_without_the_pressure_gate_slack_cables_stall_the_loop() -> None:
+def test_without_the_pressure_gate_slack_cables_stall_a_loop_that_holds_for_good() -> None:
     estimator = read_ros_parameters(REVOLUTE_SIM, "joint_estimator") | {"fault_min_pressure_pa": 0.0}
-    result = _from_vented(estimator)
+    result = _from_vented(estimator, {"invalid_hold_limit_s": 1e9})
     assert result.extras["max_valve_pressure_pa"] == 0.0  # both muscles flagged: the controller holds 0 Pa
     assert _steady_deg(result) > 10.0
+
+
+def test_without_the_pressure_gate_the_hold_limit_restarts_the_loop_with_the_preload() -> None:
+    # after invalid_hold_limit_s (1 s) of flagged estimates the controller sends the neutral
+    # command (the preload at the neutral lengths), the cables tighten, the estimates recover
+    estimator = read_ros_parameters(REVOLUTE_SIM, "joint_estimator") | {"fault_min_pressure_pa": 0.0}
+    result = _from_vented(estimator)
+    assert result.extras["max_valve_pressure_pa"] > 0.1e6
+    assert _steady_deg(result) < 1.73 + 2 * 0.69
 
 
 def test_the_calibration_file_feeds_both_nodes_the_same_fitted_muscles() -> None:

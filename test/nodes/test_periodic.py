@@ -59,7 +59,7 @@ def test_on_the_executor_a_task_runs_when_due_and_the_loop_says_when_the_next_is
 
 def test_on_the_executor_a_stall_makes_up_at_most_one_period() -> None:
     calls = []
-    loops, task = _loops_with(0.01, lambda: calls.append(time.monotonic()))
+    loops, _task = _loops_with(0.01, lambda: calls.append(time.monotonic()))
     time.sleep(0.2)  # 20 periods late
     for _ in range(3):
         loops.run_due()
