@@ -35,18 +35,19 @@ writer.add_topic("/a", "std_msgs/msg/Bool")
 writer.add_topic("/b", "std_msgs/msg/Bool")
 index = 0
 while True:
-    t_ns = time.monotonic_ns()
     data = b"\\x00\\x01\\x00\\x00" + bytes([index % 2])
-    writer.write("/a", data, t_ns)
-    writer.write("/b", data, t_ns + 1)
-    print(index, t_ns, flush=True)
+    t_a = time.monotonic_ns()
+    writer.write("/a", data, t_a)
+    t_b = time.monotonic_ns()  # after /a's write, which may have flushed
+    writer.write("/b", data, t_b)
+    print(index, t_a, t_b, flush=True)
     index += 1
     time.sleep(0.0005)
 """
 
 
-def _kill_writer_midway(bag_dir: Path, lines_before_kill: int) -> list[int]:
-    """Run a writer process, SIGKILL it; return the log time of every write it reported."""
+def _kill_writer_midway(bag_dir: Path, lines_before_kill: int) -> dict[str, list[int]]:
+    """Run a writer process, SIGKILL it; return the log time of every write it reported, per topic."""
     child = subprocess.Popen(
         [sys.executable, "-c", _CHILD, str(bag_dir), str(FLUSH_INTERVAL_S)],
         stdout=subprocess.PIPE,
@@ -57,19 +58,19 @@ def _kill_writer_midway(bag_dir: Path, lines_before_kill: int) -> list[int]:
         child.send_signal(signal.SIGKILL)
         child.wait()
         reported = [line.split() for line in lines + child.stdout.read().splitlines()]
-    complete = [fields for fields in reported if len(fields) == 2]  # skip a torn last line
+    complete = [fields for fields in reported if len(fields) == 3]  # skip a torn last line
     assert [int(f[0]) for f in complete] == list(range(len(complete)))
-    return [int(f[1]) for f in complete]
+    return {"/a": [int(f[1]) for f in complete], "/b": [int(f[2]) for f in complete]}
 
 
 @pytest.fixture(scope="module")
-def killed_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[int]]:
+def killed_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, list[int]]]:
     bag_dir = tmp_path_factory.mktemp("crash") / "killed"
     return bag_dir, _kill_writer_midway(bag_dir, lines_before_kill=400)
 
 
 def test_killed_writer_leaves_an_unindexed_bag(
-    killed_bag: tuple[Path, list[int]], tmp_path: Path
+    killed_bag: tuple[Path, dict[str, list[int]]], tmp_path: Path
 ) -> None:
     copy = tmp_path / "killed"
     shutil.copytree(killed_bag[0], copy)  # the module's bag is recovered by other tests
@@ -79,7 +80,7 @@ def test_killed_writer_leaves_an_unindexed_bag(
 
 
 @pytest.fixture(scope="module")
-def recovered(killed_bag: tuple[Path, list[int]]) -> tuple[Path, list[int], dict]:
+def recovered(killed_bag: tuple[Path, dict[str, list[int]]]) -> tuple[Path, dict[str, list[int]], dict]:
     bag_dir, reported_ns = killed_bag
     report = recover_bag(bag_dir)
     with BagReader(bag_dir) as reader:
@@ -91,18 +92,21 @@ def recovered(killed_bag: tuple[Path, list[int]]) -> tuple[Path, list[int], dict
 
 def test_recovery_loses_at_most_one_flush_interval_per_topic(recovered: tuple) -> None:
     _, reported_ns, result = recovered
-    cutoff_ns = reported_ns[-1] - int(FLUSH_INTERVAL_S * 1e9)
+    cutoff_ns = reported_ns["/b"][-1] - int(FLUSH_INTERVAL_S * 1e9)  # the last write reported
     for topic in ("/a", "/b"):
+        written = reported_ns[topic]
         kept = len(result["messages"][topic])
-        assert kept <= len(reported_ns) + 1  # at most the one write in progress at the kill
-        if kept < len(reported_ns):  # the first lost write is younger than one flush interval
-            assert reported_ns[kept] > cutoff_ns, topic
+        assert kept <= len(written) + 1  # at most the one write in progress at the kill
+        if kept < len(written):  # the first lost write is younger than one flush interval
+            assert written[kept] > cutoff_ns, topic
 
 
 def test_recovered_messages_are_the_written_ones_in_order(recovered: tuple) -> None:
     _, reported_ns, result = recovered
+    for topic in ("/a", "/b"):
+        messages, written = result["messages"][topic], reported_ns[topic]
+        assert [t for t, _ in messages][: len(written)] == written[: len(messages)]
     messages = result["messages"]["/a"]
-    assert [t for t, _ in messages][: len(reported_ns)] == reported_ns[: len(messages)]
     assert [data[-1] for _, data in messages] == [i % 2 for i in range(len(messages))]
 
 

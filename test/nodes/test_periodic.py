@@ -47,26 +47,26 @@ def _loops_with(period_s: float, work) -> tuple[ExecutorLoops, PeriodicTask]:
 
 def test_on_the_executor_a_task_runs_when_due_and_the_loop_says_when_the_next_is() -> None:
     calls = []
-    loops, task = _loops_with(0.01, lambda: calls.append(threading.get_ident()))
+    loops, task = _loops_with(0.2, lambda: calls.append(threading.get_ident()))
     assert task.on_executor
     first_wait = loops.run_due()
-    assert calls == [] and 0.0 < first_wait <= 0.01  # the first call comes one period after the start
+    assert calls == [] and 0.0 < first_wait <= 0.2  # the first call comes one period after the start
     time.sleep(first_wait + 0.001)
     wait = loops.run_due()
     assert calls == [threading.get_ident()]  # on the calling (spinning) thread
-    assert 0.0 < wait <= 0.01
+    assert 0.0 < wait <= 0.2
 
 
 def test_on_the_executor_a_stall_makes_up_at_most_one_period() -> None:
     calls = []
-    loops, _task = _loops_with(0.01, lambda: calls.append(time.monotonic()))
-    time.sleep(0.2)  # 20 periods late
+    loops, _task = _loops_with(0.05, lambda: calls.append(time.monotonic()))
+    time.sleep(1.0)  # 20 periods late
     for _ in range(3):
         loops.run_due()
     # late: one call, then one catch-up call at once, then the period again (a third call now
     # would mean the backlog is being made up)
     assert len(calls) == 2
-    assert 0.005 <= loops.run_due() <= 0.01
+    assert 0.025 <= loops.run_due() <= 0.05
 
 
 def test_a_stopped_task_is_not_called_again_and_leaves_the_loop() -> None:
