@@ -47,6 +47,8 @@ def run_periodically(period_s: float, running: threading.Event, work: Callable[[
         delay = deadline - time.monotonic()
         if delay > 0:
             time.sleep(delay)
+            if not running.is_set():  # stopped while asleep: no call after stop()
+                return
         deadline = next_deadline(deadline, period_s, time.monotonic())
         work()
 

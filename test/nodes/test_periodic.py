@@ -93,3 +93,11 @@ def test_a_task_of_its_own_runs_on_a_thread_until_stopped() -> None:
 def test_a_non_positive_period_is_refused() -> None:
     with pytest.raises(ValueError, match="must be > 0"):
         PeriodicTask("bad", 0.0, lambda: None, None)
+
+
+def test_a_thread_stopped_while_it_sleeps_makes_no_further_call() -> None:
+    calls = []
+    task = PeriodicTask("sleeper", 0.3, lambda: calls.append(1), None)
+    time.sleep(0.05)  # the thread sleeps toward its first deadline
+    task.stop()
+    assert calls == []
