@@ -21,9 +21,11 @@ The nodes' periodic work (the reader's polls, the plant's integration ticks) run
 spinning thread between executor events (``--periodic executor``, the default:
 :mod:`softinduct_ros.nodes.periodic`), so that with in-process delivery a scan reaches the valve
 command in one call; measured against ``--periodic thread`` (each on a thread of its own) in
-docs/performance.md, run M. Threads share the GIL with the spinning thread;
-``--switch-interval-s`` (default Python's 5 ms) bounds how long one waits for it. ``--param NODE:NAME:=VALUE`` sets one node's parameter over its
-parameter files (what a launch file's per-node inline values do for a node in its own process).
+docs/performance.md, run M. Work that raises ends the process (its nodes are closed first: valves
+vented, chip asleep), where a thread of its own would die alone. Threads share the GIL with the
+spinning thread; ``--switch-interval-s`` (default Python's 5 ms) bounds how long one waits for it.
+``--param NODE:NAME:=VALUE`` sets one node's parameter over its parameter files (what a launch
+file's per-node inline values do for a node in its own process).
 
 Executors (``--executor``): ``events`` (``rclpy.experimental.EventsExecutor``, the measured
 choice: one C++ event queue instead of rebuilding a wait set per callback), ``single``
@@ -175,7 +177,8 @@ def _override(rule: str, names: Sequence[str], parser: argparse.ArgumentParser) 
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Console-script entry point: ``composed --nodes a,b [--executor events] [--intra-process auto]
-    [--periodic executor|thread] [--switch-interval-s S] [--realtime-priority N] [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
+    [--periodic executor|thread] [--switch-interval-s S] [--realtime-priority N]
+    [--param NODE:NAME:=VALUE ...] [--ros-args ...]``."""
     args = list(sys.argv[1:] if argv is None else argv)
     parsed = parse_arguments(args)
     sys.setswitchinterval(parsed.switch_interval_s)
