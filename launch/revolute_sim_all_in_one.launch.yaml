@@ -5,7 +5,7 @@
 # tool in another process (ros2 topic echo, a second recorder) still sees every topic. The
 # reader's polls and the plant's ticks run on the spinning thread (composed --periodic executor),
 # so each scan reaches the valve command in one call. Measured against the other deployments in
-# docs/performance.md: at sensing 500 Hz / control 250 Hz the whole graph takes about half a core
+# docs/performance.md: at sensing 500 Hz / control 250 Hz the whole graph takes 0.67-0.77 core
 # with no loss, at 1 kHz 0.87-0.98 core with an e2e p99 under 1 ms. The trade-off: the recorder's
 # disk writes run on the control loop's thread, so a slow disk delays control (the composed deployment keeps the
 # recorder apart; use it, or revolute_sim_composed.launch.yaml, where that matters).
