@@ -1,8 +1,9 @@
 """Soak: the closed-loop revolute graph for 10 minutes, RSS and CPU sampled per process (slow).
 
 Run: ``.venv/bin/python -m pytest -m soak test/reliability/test_reliability_soak.py -s``
-(``SOFTINDUCT_SOAK_S`` overrides the 600 s duration). The graph is the shipped deployment:
-``launch/revolute_sim_composed.launch.yaml``'s, the sensing-to-valve chain composed in one process
+(``SOFTINDUCT_SOAK_S`` overrides the 600 s duration). The default graph is
+``launch/revolute_sim_composed.launch.yaml``'s (``make run`` launches the all-in-one deployment
+since 2026-12-15; ``=all_in_one`` below soaks that one), the sensing-to-valve chain composed in one process
 under the events executor, with the simulated joint's fitted calibration
 (config/experiments/revolute.yaml) and the shipped node settings, the reference stepping every
 2 s; ``SOFTINDUCT_SOAK_DEPLOYMENT=per_process`` runs every node as its own process instead (on
