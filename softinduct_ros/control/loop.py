@@ -20,6 +20,7 @@ from softinduct_ros.control.errors import ControlConfigError, ControlError
 __all__ = [
     "ControllerStatus",
     "DtKind",
+    "HoldTimer",
     "InvalidInputPolicy",
     "all_finite",
     "classify_dt",
@@ -85,6 +86,23 @@ def require_hold_limit(owner: str, value: float) -> None:
     """``hold_limit_s`` must be >= 0 s (inf: hold forever); raise ControlConfigError otherwise."""
     if not (isinstance(value, (int, float)) and value >= 0.0):
         raise ControlConfigError(f"{owner}.hold_limit_s = {value!r} must be >= 0 s (inf: hold forever)")
+
+
+class HoldTimer:
+    """How long a controller's inputs have been invalid in a row, for ``hold_limit_s``."""
+
+    def __init__(self) -> None:
+        self.held_s = 0.0
+
+    def invalid(self, dt_s: float) -> float:
+        """Count one invalid cycle of ``dt_s`` (a non-finite dt counts nothing); the time held, s."""
+        if math.isfinite(dt_s):
+            self.held_s += dt_s
+        return self.held_s
+
+    def valid(self) -> None:
+        """A valid cycle: the count restarts."""
+        self.held_s = 0.0
 
 
 def all_finite(values: Iterable[float] | NDArray[np.float64]) -> bool:

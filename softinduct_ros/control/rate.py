@@ -26,6 +26,7 @@ from softinduct_ros.control.errors import ControlError
 from softinduct_ros.control.loop import (
     ControllerStatus,
     DtKind,
+    HoldTimer,
     InvalidInputPolicy,
     all_finite,
     classify_dt,
@@ -103,7 +104,7 @@ class RateController(abc.ABC):
         self._gains = gains
         self._invalid_input = invalid_input
         self._hold_limit_s = hold_limit_s
-        self._held_s = 0.0
+        self._held = HoldTimer()
         self._derivative = WindowedDerivative(derivative_window, DerivativeMethod.REGRESSION)
         self._time_s = 0.0
         self._delta = np.zeros(n_components)
@@ -136,11 +137,9 @@ class RateController(abc.ABC):
         self._derivative.reset()
 
     def _fallback(self, dt_s: float) -> RateCommand:
-        if math.isfinite(dt_s):
-            self._held_s += dt_s
         neutral = self._pressures(np.zeros_like(self._delta))
         pressure, status = fallback_command(self._invalid_input, self._last.pressure_pa, neutral,
-                                            self._held_s, self._hold_limit_s)
+                                            self._held.invalid(dt_s), self._hold_limit_s)
         self._derivative.reset()
         self._last = self._last._replace(pressure_pa=pressure, status=status)
         return self._last
@@ -165,7 +164,7 @@ class RateController(abc.ABC):
         all_valid = valid if isinstance(valid, bool) else bool(np.all(valid))
         if kind is DtKind.NONFINITE or not all(math.isfinite(v) for v in (*reference, *estimate)) or not all_valid:
             return self._fallback(dt_s)
-        self._held_s = 0.0
+        self._held.valid()
         self._time_s += dt_s
         error = [r - e for r, e in zip(reference, estimate)]
         rate = self._derivative.update_values(self._time_s, error)

@@ -53,6 +53,7 @@ from softinduct_ros.control.errors import ControlConfigError, ControlError
 from softinduct_ros.control.loop import (
     ControllerStatus,
     DtKind,
+    HoldTimer,
     InvalidInputPolicy,
     classify_dt,
     fallback_command,
@@ -307,7 +308,7 @@ class _RevoluteController(abc.ABC):
         self._compliance = config.geometry.connection_compliance_m_per_n
         self._radius_m = config.geometry.pulley_radius_m
         self._states = (PidState(), PidState())
-        self._held_s = 0.0
+        self._held = HoldTimer()
         self._last = RevoluteCommand(
             np.zeros(2), np.zeros(2), np.zeros(2), math.nan, ControllerStatus.OK
         )
@@ -350,14 +351,12 @@ class _RevoluteController(abc.ABC):
                 reference_rad - ((lengths[1] - n2) + forces[1] * c2) / r]
 
     def _fallback(self, dt_s: float) -> RevoluteCommand:
-        if math.isfinite(dt_s):
-            self._held_s += dt_s
         neutral_pa = self._pressures([self._config.preload_n] * 2, self._neutral)
         pressure, status = fallback_command(
             self._config.invalid_input,
             self._last.pressure_pa,
             np.zeros(2) if neutral_pa is None else np.array(neutral_pa),
-            self._held_s,
+            self._held.invalid(dt_s),
             self._config.hold_limit_s,
         )
         self._derivative.reset()
@@ -405,7 +404,7 @@ class _RevoluteController(abc.ABC):
         pressure = self._pressures(desired, lengths)
         if pressure is None:
             return self._fallback(dt_s)
-        self._held_s = 0.0
+        self._held.valid()
         self._states = pending
         self._last = RevoluteCommand(
             np.array(pressure), np.array(desired), np.array(errors), min(forces), ControllerStatus.OK

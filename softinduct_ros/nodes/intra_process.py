@@ -54,6 +54,7 @@ __all__ = ["LocalBus", "LocalPublisher", "LocalSubscription", "bus_for", "enable
 #: Queue length of a subscription whose QoS keeps all messages (history KEEP_ALL).
 _KEEP_ALL_DEPTH = 1000
 
+
 def enable_local_bus(context: Context) -> LocalBus:
     """The bus of ``context``, created on first use; nodes made afterwards on it use it."""
     return _BUSES.enable(context)

@@ -102,16 +102,20 @@ class ExecutorLoops:
     def run_due(self) -> float:
         """Call every task whose deadline has come (each at most once) and return the seconds until
         the next deadline (``inf`` without tasks); stopped tasks are dropped."""
-        if any(not task.running for task in self._tasks):
-            self._tasks = tuple(task for task in self._tasks if task.running)
         now = time.monotonic()
         nearest = float("inf")
+        stopped = False
         for task in self._tasks:
-            if now >= task.deadline_s and task.running:
+            if not task.running:
+                stopped = True
+                continue
+            if now >= task.deadline_s:
                 task.deadline_s = next_deadline(task.deadline_s, task.period_s, now)
                 task.work()
                 now = time.monotonic()
             nearest = min(nearest, task.deadline_s)
+        if stopped:
+            self._tasks = tuple(task for task in self._tasks if task.running)
         return nearest - now
 
 
