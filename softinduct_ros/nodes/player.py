@@ -170,6 +170,9 @@ class PlayerNode(SoftinductNode):
                        else self.reader.end_ns + 1)
         self._topic_publishers = {name: self._publisher(name) for name in self.topics}
         self.clock = PlaybackClock(p["rate"], self.start_ns, paused=True)
+        #: a ~/pause or ~/resume came before playback started: it wins over ``start_paused``
+        self._controlled = False
+        self._control_lock = threading.Lock()
         self.published = 0
         self.loops = 0
         self._lateness_s: deque[float] = deque(maxlen=_LATENESS_WINDOW)
@@ -203,11 +206,13 @@ class PlayerNode(SoftinductNode):
     def _play_all(self) -> None:
         if self._stop.wait(self.params["delay_s"]):
             return
-        paused: bool | None = self.params["start_paused"]
+        first = True
         while not self._stop.is_set():
             messages = self._selection()
-            self.clock.set(self.start_ns, paused=paused)
-            paused = None  # a new loop keeps the current pause state
+            with self._control_lock:  # a pause or resume answered while the first chunk was read stays
+                start_paused = first and not self._controlled
+                self.clock.set(self.start_ns, paused=self.params["start_paused"] if start_paused else None)
+            first = False  # a new loop keeps the current pause state
             for message in messages:
                 if not self._play(message):
                     return
@@ -245,11 +250,15 @@ class PlayerNode(SoftinductNode):
 
     # ------------------------------------------------------------------ services, clock
     def _on_pause(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.clock.pause()
+        with self._control_lock:
+            self._controlled = True
+            self.clock.pause()
         return self._answer(response, True, "paused")
 
     def _on_resume(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.clock.resume()
+        with self._control_lock:
+            self._controlled = True
+            self.clock.resume()
         return self._answer(response, True, "playing")
 
     def _on_play_next(self, _request: Trigger.Request,

@@ -16,14 +16,17 @@ from bag_node_testkit import (
     peer_fixture,  # noqa: F401 - the peer fixture
     write_sample_bag,
 )
+from rclpy.context import Context
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from ros_testing import PYTHON, ProcessGroup, wait_for
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
+from std_srvs.srv import Trigger
 
 from softinduct_msgs.msg import InductanceArray
 from softinduct_ros.errors import ConfigurationError
-from softinduct_ros.nodes.player import PlaybackClock, parse_remaps, playback_qos
+from softinduct_ros.nodes.player import PlaybackClock, PlayerNode, parse_remaps, playback_qos
 
 
 def _player(processes: ProcessGroup, peer: Peer, bag: Path, *params: str,
@@ -183,3 +186,20 @@ def test_clock_carries_bag_time(processes: ProcessGroup, peer: Peer,
     playing = times[times > SAMPLE_START_NS]
     assert playing.size >= 10 and np.all(np.diff(playing) >= 0)
     assert playing.max() <= SAMPLE_START_NS + SAMPLE_SPAN_S * 1e9 + 0.1e9
+
+
+def test_a_resume_before_playback_starts_is_not_undone_by_start_paused(tmp_path: Path, ros_context: Context) -> None:
+    # the race seen once in a full run: ~/resume answered while the player thread was still
+    # getting ready (here: its delay_s) must not be overwritten by start_paused when it starts
+    bag = tmp_path / "sample"
+    write_sample_bag(bag)
+    player = PlayerNode(context=ros_context, parameter_overrides=[
+        Parameter("bag", value=str(bag)), Parameter("start_paused", value=True), Parameter("delay_s", value=0.3)])
+    try:
+        player._on_resume(Trigger.Request(), Trigger.Response())
+        assert wait_for(lambda: player.published > 0, timeout_s=10.0)
+        assert not player.clock.paused
+    finally:
+        player.request_stop(0)
+        player.close()
+        player.destroy_node()
