@@ -41,7 +41,7 @@ from softinduct_ros.bench.graph import Deployment, GraphConfig
 from softinduct_ros.bench.machine import describe_machine, load_average
 from softinduct_ros.errors import ConfigurationError
 
-__all__ = ["REQUIRED_KEYS", "SECTIONS", "SUSTAINED_FRACTION", "SuiteOptions", "bag_summary", "best_run", "figure",
+__all__ = ["QUICK_GRAPH_KEYS", "REQUIRED_KEYS", "SECTIONS", "SUSTAINED_FRACTION", "SuiteOptions", "bag_summary", "best_run", "figure",
            "graph_configs", "main", "print_table", "run_suite", "sustained", "write_json"]
 
 SECTIONS = ("graph", "reader", "recorder", "models")
@@ -51,6 +51,13 @@ REQUIRED_KEYS = ("e2e_latency_p50_ms", "e2e_latency_p99_ms", "e2e_lost_messages"
 SUSTAINED_FRACTION = 0.95
 TARGETS = {"best_e2e_p99_ms": 2.0, "best_graph_cpu_cores": 1.0, "per_process_250hz_e2e_p99_ms": 5.0,
            "recorder_msgs_per_s": 20_000.0}
+
+
+#: ``--quick``'s graph runs: one per figure the issue asks for (best deployment at 1 kHz, the
+#: executors compared on the composed chain, every node its own process at 1 kHz and at the seed's
+#: 250 Hz loop); the same-run design pairs and the launch files' rates need the full run.
+QUICK_GRAPH_KEYS = ("all_in_one_events", "composed_events", "composed_single", "per_process",
+                    "per_process_250hz_sensing_rt")
 
 
 @dataclass(frozen=True)
@@ -95,21 +102,22 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "launch_all_in_one_500hz": replace(base, deployment=Deployment.ALL_IN_ONE, sense_rate_hz=500.0,
                                            control_rate_hz=250.0),  # launch/revolute_sim_all_in_one.launch.yaml
     }
-    if not options.quick or options.graph_keys:
-        # the GIL switch interval of the composed processes at 0.5 ms instead of Python's 5 ms
-        configs["all_in_one_events_switch_0_5ms"] = replace(configs["all_in_one_events"], switch_interval_s=0.0005)
-        configs["launch_all_in_one_500hz_switch_0_5ms"] = replace(configs["launch_all_in_one_500hz"],
-                                                                  switch_interval_s=0.0005)
-        configs["composed_multi"] = replace(base, executor="multi")
-        configs["composed_events_threads"] = replace(base, periodic="thread")
-        configs["launch_all_in_one_500hz_threads"] = replace(configs["launch_all_in_one_500hz"], periodic="thread")
-        configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
-        # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
-        configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
-        configs["per_process_single"] = replace(base, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
-        # baseline: every node under SingleThreadedExecutor (the console scripts' executor until 2026-12-15)
-        configs["per_process_single_250hz_sensing"] = replace(configs["per_process_250hz_sensing"],
-                                                              deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
+    if options.quick and not options.graph_keys:
+        return {key: configs[key] for key in QUICK_GRAPH_KEYS}
+    # the GIL switch interval of the composed processes at 0.5 ms instead of Python's 5 ms
+    configs["all_in_one_events_switch_0_5ms"] = replace(configs["all_in_one_events"], switch_interval_s=0.0005)
+    configs["launch_all_in_one_500hz_switch_0_5ms"] = replace(configs["launch_all_in_one_500hz"],
+                                                              switch_interval_s=0.0005)
+    configs["composed_multi"] = replace(base, executor="multi")
+    configs["composed_events_threads"] = replace(base, periodic="thread")
+    configs["launch_all_in_one_500hz_threads"] = replace(configs["launch_all_in_one_500hz"], periodic="thread")
+    configs["launch_composed_500hz_dds"] = replace(configs["launch_composed_500hz"], intra_process=False)
+    # the previous observer: a probe process on every chain topic (what an extra subscriber costs)
+    configs["composed_events_probe"] = replace(base, observer=graph.Observer.PROBE)
+    configs["per_process_single"] = replace(base, deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
+    # baseline: every node under SingleThreadedExecutor (the console scripts' executor until 2026-12-15)
+    configs["per_process_single_250hz_sensing"] = replace(configs["per_process_250hz_sensing"],
+                                                          deployment=Deployment.PER_PROCESS_COMPOSED, executor="single")
     if options.graph_keys:
         unknown = set(options.graph_keys) - set(configs)
         if unknown:
@@ -264,7 +272,7 @@ def run_reader_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, 
                               config, 1e6 / fig["datasheet_scan_rate_hz"], "scan period"))
     nodes = {}
     for n in (1, 2, 4):
-        node = graph.run_reader(n, 1000.0, 3.0 if options.quick else 15.0, workdir / f"reader_{n}ch")
+        node = graph.run_reader(n, 1000.0, 2.0 if options.quick else 15.0, workdir / f"reader_{n}ch")
         nodes[n] = node
         config = f"ldc1614_reader node alone, {n} channel(s), 1 kHz, own process; load {node['load_average'][0]:.2f}"
         datasheet = driver[f"channels_{n}"]["datasheet_scan_rate_hz"]

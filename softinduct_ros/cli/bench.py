@@ -4,7 +4,7 @@ Runs :func:`softinduct_ros.bench.suite.run_suite`: the revolute graph at 1 kHz p
 (every node its own process; the chain composed under each executor), the seed's 250 Hz loop,
 the reader against the LDC1614 datasheet limit, the recorder write path, the model fast paths.
 Prints a table (or, with ``--json``, the JSON object) and writes the JSON to
-``bench/results/<timestamp>.json`` or ``--output``. ``--quick`` takes about 2.5 minutes.
+``bench/results/<timestamp>.json`` or ``--output``. ``--quick`` (five graph configurations, 5 s windows) takes about 75 s.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("bench", help="measure latency, loss, CPU and throughput of the graph",
                                    description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print the JSON object on stdout instead of the table")
-    parser.add_argument("--quick", action="store_true", help="short runs (about 2.5 minutes)")
+    parser.add_argument("--quick", action="store_true", help="short runs: five graph configurations, 5 s windows (about 75 s)")
     parser.add_argument("--output", type=Path, help="JSON file (default: bench/results/<timestamp>.json)")
     parser.add_argument("--duration-s", type=float, help="measurement window of each graph run, s "
                         "(default 60, quick 5)")
