@@ -1,9 +1,13 @@
 """``pneumatics``: safety-checked valve commands from pressure set-points (the last line of defence).
 
 Subscribes ``/pressure_setpoint`` (softinduct_msgs/PressureArray) and ``/estop`` (std_msgs/Bool,
-transient-local); every ``1 / rate_hz`` (and, with ``publish_on_setpoint``, on each set-point)
-runs :class:`~softinduct_ros.control.safety.PressureSafety` (limits, slew, watchdog, e-stop
-latch, lifecycle) and writes the command to its outputs: the
+transient-local); every ``1 / rate_hz`` runs :class:`~softinduct_ros.control.safety.PressureSafety`
+(limits, slew, watchdog, e-stop latch, lifecycle) and writes the command to its outputs. With
+``publish_on_setpoint`` each set-point runs a cycle at once, and that cycle takes the place of the
+next timer cycle: while set-points come at least at ``rate_hz`` the valves get one command per
+set-point (not one more per timer period), and without set-points (watchdog, safe state, e-stop)
+the timer writes at ``rate_hz``, the first at most ``2 / rate_hz`` after the last set-point. The
+outputs: the
 ``/valve_command`` topic always (what the simulated plant consumes), plus an MCP4728 DAC when
 ``backend = mcp4728``. With ``pressure_backend = ads1115`` it also publishes measured
 ``/pressures``.
@@ -100,8 +104,8 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
        "Pa", array=True, min_length=1, min_value=0.0, max_value=1.0e6),
     _p("over_limit", str, "reject", "set-points above the limit: reject the cycle or clip",
        choices=tuple(p.value for p in OverLimitPolicy)),
-    _p("publish_on_setpoint", bool, False, "also run a cycle and publish at once on each set-point (no "
-       "sampling delay of up to 1 / rate_hz; docs/performance.md)"),
+    _p("publish_on_setpoint", bool, False, "run a cycle and publish at once on each set-point (no sampling "
+       "delay of up to 1 / rate_hz); it stands in for the next timer cycle (docs/performance.md)"),
     _p("autostart", bool, True, "activate at start (else wait for ~/activate)"),
     _p("diagnostics_period_s", float, 0.2, "period of /diagnostics", "s", min_value=0.01, max_value=10.0),
     _p("hardware_retry_s", float, 1.0, "wait before re-opening a failed device", "s",
@@ -204,7 +208,8 @@ class PneumaticsNode(SoftinductNode):
         self.create_service(Trigger, "~/activate", self._on_activate)
         self.create_service(Trigger, "~/deactivate", self._on_deactivate)
         self.create_service(Trigger, "~/reset_estop", self._on_reset_estop)
-        self.create_timer(1.0 / values["rate_hz"], self._tick)
+        self._setpoint_cycle_ran = False  # a set-point's cycle ran since the last timer cycle
+        self.create_timer(1.0 / values["rate_hz"], self._on_timer)
         self.create_timer(values["diagnostics_period_s"], self._publish_status)
         if values["autostart"]:
             self._safety.activate()
@@ -258,6 +263,15 @@ class PneumaticsNode(SoftinductNode):
         self._pending_arrival_s = time.monotonic()
         if self._publish_on_setpoint:
             self._tick()
+            self._setpoint_cycle_ran = True
+
+    def _on_timer(self) -> None:
+        """The fixed-rate cycle; with ``publish_on_setpoint`` a set-point's cycle since the last
+        timer cycle stands in for it (no second command for the same set-point)."""
+        if self._setpoint_cycle_ran:
+            self._setpoint_cycle_ran = False
+            return
+        self._tick()
 
     def _on_estop(self, msg: Bool) -> None:
         self._safety.set_estop(bool(msg.data))

@@ -80,6 +80,17 @@ def test_estop_latches_until_reset_and_lifecycle_vents(processes: ProcessGroup) 
     assert int(result["safety"]["count_estop_reset_refused"]) == 1
 
 
+def test_a_setpoint_cycle_takes_the_place_of_the_next_timer_cycle(processes: ProcessGroup) -> None:
+    # set-points at 100 Hz, timer at 50 Hz: one command per set-point, not one more per timer period
+    start_node(processes, "-p", "publish_on_setpoint:=true", "-p", "rate_hz:=50.0")
+    result = run_probe(processes, "on_setpoint")
+    print(f"on_setpoint: {result}")
+    assert result["reached"], result
+    assert 0.8 * result["sent"] <= result["written"] <= 1.1 * result["sent"] + 3, result  # the timer adds ~50 %
+    assert result["written_after"] >= 20, result  # without set-points the timer writes at rate_hz
+    assert result["first_after_s"] <= 0.2, result
+
+
 def test_close_vents_before_exit(processes: ProcessGroup) -> None:
     node = start_node(processes, "-p", "backend:=mcp4728", "-p", "i2c_bus:=250")
     assert wait_for(lambda: "cannot open /dev/i2c-250" in processes.log(node), timeout_s=30), processes.log(node)

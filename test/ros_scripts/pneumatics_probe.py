@@ -1,6 +1,6 @@
 """Drives a running pneumatics node through one scenario and prints one JSON result line.
 
-Usage: pneumatics_probe.py malicious|watchdog|estop
+Usage: pneumatics_probe.py malicious|watchdog|estop|on_setpoint
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ class Probe:
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 20)
         self.payload: tuple[list[str], list[float]] | None = None
         self.last_send_s = math.nan
+        self.sent = 0
         self.node.create_timer(0.01, self._send)
 
     def _on_output(self, msg: PressureArray) -> None:
@@ -56,6 +57,7 @@ class Probe:
             msg.header.stamp = self.node.get_clock().now().to_msg()
             self.setpoint_pub.publish(msg)
             self.last_send_s = time.monotonic()
+            self.sent += 1
 
     def spin(self, seconds: float, until: Callable[[], bool] = lambda: False) -> bool:
         deadline = time.monotonic() + seconds
@@ -136,10 +138,25 @@ def estop(probe: Probe) -> dict:
     return result
 
 
+def on_setpoint(probe: Probe) -> dict:
+    """Set-points every 10 ms for 2 s, then none for 1 s: the commands written in each phase."""
+    probe.payload = (NAMES, COMMAND)
+    reached = probe.settle(COMMAND)
+    sent, written = probe.sent, len(probe.outputs)
+    probe.spin(2.0)
+    sent, written = probe.sent - sent, len(probe.outputs) - written
+    probe.payload = None
+    last_send = probe.last_send_s
+    probe.spin(1.0)
+    after = [t for t, _ in probe.outputs if t > last_send]
+    return {"reached": reached, "sent": sent, "written": written, "written_after": len(after),
+            "first_after_s": (after[0] - last_send) if after else None}
+
+
 def main() -> None:
     probe = Probe()
     probe.wait_for_node()
-    result = {"malicious": malicious, "watchdog": watchdog, "estop": estop}[sys.argv[1]](probe)
+    result = {"malicious": malicious, "watchdog": watchdog, "estop": estop, "on_setpoint": on_setpoint}[sys.argv[1]](probe)
     print(json.dumps(result), flush=True)
     probe.node.destroy_node()
     rclpy.try_shutdown()
