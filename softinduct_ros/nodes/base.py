@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import traceback
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 from builtin_interfaces.msg import Time
@@ -21,6 +22,7 @@ from softinduct_ros.nodes.diagnostics import (
 )
 from softinduct_ros.nodes.intra_process import LocalPublisher, LocalSubscription, bus_for
 from softinduct_ros.nodes.parameters import Consistency, ParameterSpec, ParameterTable
+from softinduct_ros.nodes.periodic import PeriodicTask, start_periodic
 from softinduct_ros.nodes.runtime import StopRequest
 
 __all__ = ["STAMP_PARAMETERS", "SoftinductNode"]
@@ -162,6 +164,19 @@ class SoftinductNode(Node):
         """End the process this node runs in (no-op when composed without a runtime)."""
         if self.stop_request is not None:
             self.stop_request.request(exit_code)
+
+    def start_periodic_work(self, name: str, period_s: float, work: Callable[[], None]) -> PeriodicTask:
+        """``work`` every ``period_s`` (:func:`~softinduct_ros.nodes.periodic.start_periodic`). If it
+        raises, it is not called again, the error is logged with its traceback and the process ends
+        with exit code 1 after every node's ``close()`` (valves vented): fail-stop, never a graph
+        that runs on without its reader or plant."""
+        return start_periodic(self.context, name, period_s, work, lambda err: self._periodic_failed(name, err))
+
+    def _periodic_failed(self, name: str, err: Exception) -> None:
+        trace = "".join(traceback.format_exception(err)).rstrip()
+        self.get_logger().error(f"periodic work {name!r} failed: {type(err).__name__}: {err}; "
+                                f"stopping the process\n{trace}")
+        self.request_stop(1)
 
     def close(self) -> None:
         """Called once before the node is destroyed, while it can still publish."""

@@ -21,8 +21,9 @@ The nodes' periodic work (the reader's polls, the plant's integration ticks) run
 spinning thread between executor events (``--periodic executor``, the default:
 :mod:`softinduct_ros.nodes.periodic`), so that with in-process delivery a scan reaches the valve
 command in one call; measured against ``--periodic thread`` (each on a thread of its own) in
-docs/performance.md, run M. Work that raises ends the process (its nodes are closed first: valves
-vented, chip asleep), where a thread of its own would die alone. Threads share the GIL with the
+docs/performance.md, run M. Work that raises ends the process either way, with the error and its
+traceback logged and exit code 1 (its nodes are closed first: valves vented, chip asleep;
+:meth:`~softinduct_ros.nodes.base.SoftinductNode.start_periodic_work`). Threads share the GIL with the
 spinning thread; ``--switch-interval-s`` (default Python's 5 ms) bounds how long one waits for it.
 ``--param NODE:NAME:=VALUE`` sets one node's parameter over its parameter files (what a launch
 file's per-node inline values do for a node in its own process).

@@ -55,7 +55,6 @@ from softinduct_ros.ldc1614.reader import POLLS_PER_SCAN, ReaderHealth, Resilien
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
-from softinduct_ros.nodes.periodic import start_periodic
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "Ldc1614ReaderNode", "main"]
@@ -178,8 +177,8 @@ class Ldc1614ReaderNode(SoftinductNode):
         self._last_scan: Scan | None = None
         self.create_timer(self.params["diagnostics_period_s"], self._report)
         # POLLS_PER_SCAN polls per scan period, on the executor's thread in a composed process
-        self._acquisition = start_periodic(self.context, "ldc1614-acquisition",
-                                           1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz), self._poll)
+        self._acquisition = self.start_periodic_work("ldc1614-acquisition",
+                                                     1.0 / (POLLS_PER_SCAN * self._config.scan_rate_hz), self._poll)
         self.get_logger().info(
             f"{self.params['backend']} backend, {len(self._names)} channel(s) {self._names}, "
             f"scan limit {self._config.scan_rate_hz:.1f} Hz, RCOUNT {self._config.channels[0].rcount}")

@@ -17,7 +17,11 @@
   of another node (a recorder flushing to disk) delays the work, as it delays any callback.
 
 Both keep the same schedule (:func:`next_deadline`): a call that comes late runs at once, but at
-most one period of backlog is made up (no bursts after a stall).
+most one period of backlog is made up (no bursts after a stall). Both fail the same way: work
+that raises is never called again and its ``on_failure`` gets the exception (on the thread that
+ran it); the nodes pass one that logs it and ends the process after every node's ``close()``
+(:meth:`~softinduct_ros.nodes.base.SoftinductNode.start_periodic_work`), so that a reader or a
+plant that stopped never leaves the rest of the graph running as if it were alive.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from rclpy.context import Context
 
 from softinduct_ros.nodes.per_context import PerContext
 
-__all__ = ["ExecutorLoops", "PeriodicTask", "executor_loops", "next_deadline", "run_periodic_on_executor",
+__all__ = ["ExecutorLoops", "FailureHandler", "PeriodicTask", "executor_loops", "next_deadline", "run_periodic_on_executor",
            "run_periodically", "start_periodic"]
 
 
@@ -53,24 +57,40 @@ def run_periodically(period_s: float, running: threading.Event, work: Callable[[
         work()
 
 
-class PeriodicTask:
-    """``work`` every ``period_s`` until :meth:`stop`, on its own thread or on the executor's (see the module)."""
+FailureHandler = Callable[[Exception], None]
 
-    def __init__(self, name: str, period_s: float, work: Callable[[], None], loops: ExecutorLoops | None) -> None:
+
+class PeriodicTask:
+    """``work`` every ``period_s`` until :meth:`stop` or until it raises, on its own thread or on
+    the executor's (see the module). A raising ``work`` stops the task; ``on_failure`` gets the
+    exception (without one it propagates: to ``threading.excepthook``, or out of :meth:`ExecutorLoops.run_due`)."""
+
+    def __init__(self, name: str, period_s: float, work: Callable[[], None], loops: ExecutorLoops | None,
+                 on_failure: FailureHandler | None = None) -> None:
         if not period_s > 0.0:
             raise ValueError(f"periodic work {name!r}: period {period_s!r} s must be > 0")
-        self.name, self.period_s, self.work = name, period_s, work
+        self.name, self.period_s, self.work, self.on_failure = name, period_s, work, on_failure
         #: next call, monotonic s (executor loops only)
         self.deadline_s = time.monotonic() + period_s
         self._running = threading.Event()
         self._running.set()
         self._thread: threading.Thread | None = None
         if loops is None:
-            self._thread = threading.Thread(target=run_periodically, args=(period_s, self._running, work),
+            self._thread = threading.Thread(target=run_periodically, args=(period_s, self._running, self.call),
                                             name=name, daemon=True)
             self._thread.start()
         else:
             loops.add(self)
+
+    def call(self) -> None:
+        """Run the work once; if it raises, stop and hand the exception to ``on_failure``."""
+        try:
+            self.work()
+        except Exception as err:
+            self._running.clear()
+            if self.on_failure is None:
+                raise
+            self.on_failure(err)
 
     @property
     def running(self) -> bool:
@@ -111,7 +131,7 @@ class ExecutorLoops:
                 continue
             if now >= task.deadline_s:
                 task.deadline_s = next_deadline(task.deadline_s, task.period_s, now)
-                task.work()
+                task.call()
                 now = time.monotonic()
             nearest = min(nearest, task.deadline_s)
         if stopped:
@@ -129,10 +149,11 @@ def executor_loops(context: Context) -> ExecutorLoops | None:
     return _LOOPS.get(context)
 
 
-def start_periodic(context: Context, name: str, period_s: float, work: Callable[[], None]) -> PeriodicTask:
+def start_periodic(context: Context, name: str, period_s: float, work: Callable[[], None],
+                   on_failure: FailureHandler | None = None) -> PeriodicTask:
     """Start ``work`` every ``period_s`` for a node on ``context``: on the executor's thread if the
-    process asked for it, else on a new daemon thread called ``name``."""
-    return PeriodicTask(name, period_s, work, executor_loops(context))
+    process asked for it, else on a new daemon thread called ``name`` (see :class:`PeriodicTask`)."""
+    return PeriodicTask(name, period_s, work, executor_loops(context), on_failure)
 
 
 _LOOPS: PerContext[ExecutorLoops] = PerContext(ExecutorLoops)

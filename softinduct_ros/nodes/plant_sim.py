@@ -43,7 +43,6 @@ from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureAr
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
-from softinduct_ros.nodes.periodic import start_periodic
 from softinduct_ros.nodes.runtime import main_for
 from softinduct_ros.sim.bellows_joint import BellowsConfig, BellowsJoint
 from softinduct_ros.sim.continuum import ContinuumConfig, ContinuumManipulator
@@ -154,8 +153,8 @@ class PlantSimNode(SoftinductNode):
         self._lock = threading.Lock()
         self.create_timer(1.0, self._report)
         # a tick every min(1 ms, publish period), on the executor's thread in a composed process
-        self._integration = start_periodic(self.context, "plant_sim-integration", min(1e-3, self._publish_period_s),
-                                           self._locked_tick)
+        self._integration = self.start_periodic_work("plant_sim-integration", min(1e-3, self._publish_period_s),
+                                                     self._locked_tick)
 
     def _constant_fields(self) -> dict[str, list]:
         """The fields every published message repeats (shared, never modified)."""

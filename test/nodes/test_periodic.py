@@ -101,3 +101,44 @@ def test_a_thread_stopped_while_it_sleeps_makes_no_further_call() -> None:
     time.sleep(0.05)  # the thread sleeps toward its first deadline
     task.stop()
     assert calls == []
+
+
+def _failing_on_call(n: int, calls: list[int]):
+    def work() -> None:
+        calls.append(len(calls) + 1)
+        if len(calls) == n:
+            raise RuntimeError(f"fault on call {n}")
+    return work
+
+
+def test_on_the_executor_raising_work_stops_reports_once_and_the_other_tasks_go_on() -> None:
+    calls, others, failures = [], [], []
+    loops = ExecutorLoops()
+    failing = PeriodicTask("failing", 0.001, _failing_on_call(2, calls), loops, failures.append)
+    PeriodicTask("other", 0.001, lambda: others.append(1), loops)
+    deadline = time.monotonic() + 5.0
+    while len(others) < 10 and time.monotonic() < deadline:
+        time.sleep(max(0.0, loops.run_due()))
+    assert calls == [1, 2] and not failing.running
+    assert [str(err) for err in failures] == ["fault on call 2"]
+    assert len(others) >= 10
+
+
+def test_on_its_own_thread_raising_work_stops_the_thread_and_reports_once() -> None:
+    calls, failures = [], []
+    task = PeriodicTask("failing", 0.001, _failing_on_call(3, calls), None, failures.append)
+    deadline = time.monotonic() + 5.0
+    while task.running and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.02)
+    assert calls == [1, 2, 3] and not task.running
+    assert [str(err) for err in failures] == ["fault on call 3"]
+
+
+def test_without_a_failure_handler_the_exception_propagates_from_the_loop() -> None:
+    loops = ExecutorLoops()
+    task = PeriodicTask("failing", 0.001, _failing_on_call(1, []), loops)
+    time.sleep(0.002)
+    with pytest.raises(RuntimeError, match="fault on call 1"):
+        loops.run_due()
+    assert not task.running

@@ -15,6 +15,7 @@ from softinduct_ros.nodes.pneumatics import PneumaticsNode
 from softinduct_ros.nodes.runtime import run_nodes
 
 SCRIPT = str(REPO / "test" / "ros_scripts" / "closing_node.py")
+FAILING = str(REPO / "test" / "ros_scripts" / "failing_periodic.py")
 
 
 @pytest.mark.ros
@@ -24,6 +25,19 @@ def test_signal_closes_nodes_while_they_can_still_publish(processes: ProcessGrou
     assert wait_for(lambda: "spinning" in processes.log(proc), timeout_s=30), processes.log(proc)
     assert processes.stop(proc, sig=sig, timeout_s=10) == 0, processes.log(proc)
     assert "closed cleanly label=tested" in processes.log(proc)
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("where", ["executor", "thread"])
+def test_periodic_work_that_raises_ends_the_process_after_closing_every_node(processes: ProcessGroup,
+                                                                             where: str) -> None:
+    proc = processes.start([PYTHON, FAILING, where], f"failing_{where}")
+    assert wait_for(lambda: proc.poll() is not None, timeout_s=30), processes.log(proc)
+    log = processes.log(proc)
+    assert proc.returncode == 1, log
+    assert "periodic work 'failing-work' failed: RuntimeError: simulated fault in periodic work" in log
+    assert "Traceback" in log and "call 4" not in log  # logged with its traceback, never called again
+    assert "failing_node closed after 3 calls" in log and "pneumatics closed: vented" in log
 
 
 @pytest.mark.ros
