@@ -277,7 +277,7 @@ def control_step(mode: ControllerMode, controller: Any, reference: ArrayLike, fe
     """
     ref = reference.tolist() if isinstance(reference, np.ndarray) else np.asarray(reference, dtype=float).tolist()
     if mode is ControllerMode.CONTINUUM_FEEDFORWARD:
-        return controller.update(float(ref[0]))
+        return controller.update(float(ref[0]), dt_s)
     if mode is ControllerMode.CONTINUUM_RATE:
         return controller.update(float(ref[0]), float(feedback.position[0]), dt_s, feedback.valid)
     if mode is ControllerMode.BELLOWS_RATE:

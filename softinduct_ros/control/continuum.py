@@ -33,6 +33,7 @@ from softinduct_ros.control.checks import (
 )
 from softinduct_ros.control.loop import (
     ControllerStatus,
+    HoldTimer,
     InvalidInputPolicy,
     fallback_command,
     require_hold_limit,
@@ -157,21 +158,28 @@ class ContinuumFeedforwardController:
         self._last = RateCommand(
             np.zeros(2), np.zeros(1), np.full(1, math.nan), ControllerStatus.OK
         )
+        self._hold = HoldTimer()
 
     @property
     def config(self) -> ContinuumConfig:
         """The parameters."""
         return self._config
 
-    def update(self, reference_rad: float) -> RateCommand:
-        """Pressures for a reference angle, rad; a non-finite reference applies the fallback."""
+    def update(self, reference_rad: float, dt_s: float = math.nan) -> RateCommand:
+        """Pressures for a reference angle, rad; a non-finite reference applies the fallback.
+
+        ``dt_s`` (s since the previous call) only times the fallback: a ``HOLD`` lasts at most
+        ``hold_limit_s`` of such cycles (a non-finite ``dt_s`` counts nothing).
+        """
         if not math.isfinite(reference_rad):
             neutral = continuum_pressures_pa(self._config, 0.0)
             pressure, status = fallback_command(
-                self._config.invalid_input, self._last.pressure_pa, neutral
+                self._config.invalid_input, self._last.pressure_pa, neutral,
+                self._hold.invalid(dt_s), self._config.hold_limit_s,
             )
             self._last = self._last._replace(pressure_pa=pressure, status=status)
             return self._last
+        self._hold.valid()
         delta = feedforward_delta_pressure_pa(self._config, reference_rad)
         self._last = RateCommand(
             continuum_pressures_pa(self._config, delta),

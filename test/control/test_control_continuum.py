@@ -106,6 +106,18 @@ def test_feedforward_nonfinite_reference_holds():
     np.testing.assert_allclose(held.pressure_pa, first.pressure_pa)
 
 
+def test_feedforward_holds_a_nonfinite_reference_at_most_its_limit_then_sends_the_base_pressures():
+    controller = ContinuumFeedforwardController(ContinuumConfig(hold_limit_s=0.102))
+    first = controller.update(0.1, DT)
+    statuses = [controller.update(math.nan, DT).status for _ in range(40)]
+    assert statuses.count(ControllerStatus.HOLD) == 25 and statuses.count(ControllerStatus.NEUTRAL) == 15
+    np.testing.assert_allclose(controller.update(math.nan, DT).pressure_pa, [CONFIG.base_pressure_pa] * 2)
+    assert controller.update(0.1, DT).status is ControllerStatus.OK
+    held = controller.update(math.nan, DT)  # the count restarted
+    assert held.status is ControllerStatus.HOLD
+    np.testing.assert_allclose(held.pressure_pa, first.pressure_pa)
+
+
 def test_reset_restarts_integrator_within_bounds():
     controller = ContinuumRateController()
     controller.reset(np.array([1.0e6]))
