@@ -12,7 +12,7 @@ pneumatics:
     safe_state: vent                  # vent | hold | base
     base_pressure_pa: [0.0]
     over_limit: reject                # reject | clip
-    publish_on_setpoint: false        # true: also publish at once on each set-point (no sampling delay)
+    publish_on_setpoint: false        # true: publish at once on each set-point (no sampling delay), in place of the next timer cycle
     autostart: true
     diagnostics_period_s: 0.2
     hardware_retry_s: 1.0

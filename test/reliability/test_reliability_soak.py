@@ -1,14 +1,14 @@
 """Soak: the closed-loop revolute graph for 10 minutes, RSS and CPU sampled per process (slow).
 
 Run: ``.venv/bin/python -m pytest -m soak test/reliability/test_reliability_soak.py -s``
-(``SOFTINDUCT_SOAK_S`` overrides the 600 s duration). The default graph is
-``launch/revolute_sim_composed.launch.yaml``'s (``make run`` launches the all-in-one deployment
-since 2026-12-15; ``=all_in_one`` below soaks that one), the sensing-to-valve chain composed in one process
-under the events executor, with the simulated joint's fitted calibration
-(config/experiments/revolute.yaml) and the shipped node settings, the reference stepping every
-2 s; ``SOFTINDUCT_SOAK_DEPLOYMENT=per_process`` runs every node as its own process instead (on
-2 cores that saturates the machine at these rates, docs/performance.md), ``=all_in_one`` every
-node in one process (as launch/revolute_sim_all_in_one.launch.yaml, without its recorder). Checks: every node alive, no RSS growth
+(``SOFTINDUCT_SOAK_S`` overrides the 600 s duration). The default graph is what ``make run``
+launches, every node in one process (``launch/revolute_sim_all_in_one.launch.yaml``, without its
+recorder), with the simulated joint's fitted calibration (config/experiments/revolute.yaml) and
+the shipped node settings, the reference stepping every 2 s; ``SOFTINDUCT_SOAK_DEPLOYMENT=composed``
+soaks ``launch/revolute_sim_composed.launch.yaml``'s split instead (the sensing-to-valve chain
+composed in one process under the events executor, plant and reference apart), ``=per_process``
+every node as its own process (on 2 cores that saturates the machine at these rates,
+docs/performance.md). Checks: every node alive, no RSS growth
 trend (the last third's median RSS at most 10 % + 8 MB above the second third's), no command
 above the 0.31 MPa limit, the pneumatics watchdog never fired (no gap in the control chain as
 long as ``command_timeout_s``), and no ``/inductance`` scan lost between the
@@ -33,7 +33,7 @@ from ros_testing import ProcessGroup
 from softinduct_ros.paramfile import dump_parameters
 
 DURATION_S = float(os.environ.get("SOFTINDUCT_SOAK_S", "600"))
-DEPLOYMENT = os.environ.get("SOFTINDUCT_SOAK_DEPLOYMENT", "composed")  # composed | per_process | all_in_one
+DEPLOYMENT = os.environ.get("SOFTINDUCT_SOAK_DEPLOYMENT", "all_in_one")  # all_in_one | composed | per_process
 COMPOSED = DEPLOYMENT == "composed"
 ALL_IN_ONE = DEPLOYMENT == "all_in_one"
 #: Sensing rate (Hz): 500 by default, what the composed chain sustains on 2 cores; at the shipped
