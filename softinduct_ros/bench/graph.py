@@ -4,7 +4,8 @@ One run starts the simulated revolute graph of ``launch/revolute_sim.launch.yaml
 ldc1614_reader, calibration, joint_estimator, controller, pneumatics, reference, recorder) as
 real processes in their own DDS domain. An observer gives the arrival time and header stamp of
 every message on the chain's topics (:class:`Observer`): the graph's own recorder (its log time
-is the time its callback ran; the default, since a recording graph has it anyway) or, in
+is the rmw receive time in its own process, since run T; before, the time its callback ran; the
+default, since a recording graph has it anyway) or, in
 addition, :mod:`softinduct_ros.nodes.timing_probe`. An extra subscriber in another process is
 not free: every DDS write to another process costs the publisher 50-100 us of wall time on this
 machine with the GIL held (docs/performance.md), so the probe adds that per chain topic.

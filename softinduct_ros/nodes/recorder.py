@@ -5,14 +5,20 @@ those matching ``regex``; minus those matching ``exclude_regex``. Topics that ap
 picked up by a discovery timer (every ``discovery_period_s``). Subscriptions are ``raw=True``
 (no deserialisation) with QoS matched to the publishers: reliable only where every publisher
 offers reliable, transient-local likewise; the publishers' offered QoS goes into the bag as
-rosbag2 YAML. The log time is the system time when the callback runs (``time.time_ns()``, what
-``ros2 bag record`` used before it read the rmw receive time), kept non-decreasing per topic.
+rosbag2 YAML.
+
+Reading (``take_period_s``): every ``take_period_s`` the recorder takes what arrived on each DDS
+subscription (:class:`~softinduct_ros.nodes.polled_subscription.PolledSubscription`), with the
+rmw receive time of each message as its log time (what ``ros2 bag record`` logs), instead of an
+executor waking it per message: in its own process at 2,500 msg/s that is 0.10 core instead of
+0.33 (docs/performance.md). With ``take_period_s = 0``, and in a composed process with in-process
+delivery, a callback per message records it, with the system time when the callback runs as the
+log time (``MessageInfo`` is not available there: rclpy 9.1's EventsExecutor raises SystemError
+for a callback that takes it). Either way the log time is kept non-decreasing per topic.
 
 Executor: in its own process the recorder spins under ``rclpy.experimental.EventsExecutor``:
-with the default single-threaded executor it cost 0.61 core at 4,000 msg/s, under the events
-executor 0.19-0.23 core (docs/performance.md). That executor cannot deliver ``MessageInfo``
-(rclpy 9.1: SystemError), which is why the callbacks take the serialized message alone and the
-log time is not the rmw receive time.
+with the default single-threaded executor it cost 0.61 core at 4,000 msg/s (callback per
+message), under the events executor 0.19-0.23 core (docs/performance.md).
 
 Concurrency: all callbacks (subscriptions, timers, services) run in one executor thread, so the
 (not thread-safe) :class:`~softinduct_ros.bags.BagWriter` needs no lock. A disk or folder error stops writing (ERROR on ``/diagnostics`` and in the log) but
@@ -48,6 +54,7 @@ from softinduct_ros.errors import ConfigurationError
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
+from softinduct_ros.nodes.polled_subscription import PolledSubscription
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = [
@@ -87,6 +94,9 @@ PARAMETERS = (
                   min_value=0.05, max_value=60.0),
     ParameterSpec("start_paused", bool, False, "start without writing until ~/resume",
                   read_only=True),
+    ParameterSpec("take_period_s", float, 0.01, "read the DDS subscriptions this often, logging rmw "
+                  "receive times (0: a callback per message, logging callback times)", unit="s",
+                  read_only=True, min_value=0.0, max_value=1.0),
 )
 
 
@@ -246,6 +256,10 @@ class RecorderNode(SoftinductNode):
         for name, handler in (("pause", self._on_pause), ("resume", self._on_resume),
                               ("split", self._on_split)):
             self.create_service(Trigger, f"~/{name}", handler)
+        # a composed recorder with in-process delivery keeps callbacks: the bus hands it messages
+        self._polled = p["take_period_s"] > 0.0 and getattr(self, "_local_bus", None) is None
+        if self._polled:
+            self.create_timer(p["take_period_s"], self._take)
         self.create_timer(p["flush_interval_s"], self._flush)
         self.create_timer(p["discovery_period_s"], self.discover)
         self.create_timer(p["diagnostics_period_s"], self._report)
@@ -309,19 +323,29 @@ class RecorderNode(SoftinductNode):
         except BagWriteError as err:
             self._fail(err)
         qos = matched_qos(offered, self.params["queue_depth"])
-        self._recorded[name] = self.create_subscription(
-            msg_class, name, lambda data, topic=name: self._on_message(topic, data),
-            qos, raw=True)
+        if self._polled:
+            self._recorded[name] = PolledSubscription(self, msg_class, name, qos)
+        else:
+            self._recorded[name] = self.create_subscription(
+                msg_class, name, lambda data, topic=name: self._record(topic, data, time.time_ns()),
+                qos, raw=True)
         self.counts.setdefault(name, 0)
         self.get_logger().info(f"recording {name} ({msgtype}, {qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
 
     # ------------------------------------------------------------------ messages
-    def _on_message(self, topic: str, data: bytes) -> None:
+    def _take(self) -> None:
+        """Record what arrived on the polled subscriptions since the last take."""
+        limit = self.params["queue_depth"]
+        for topic, subscription in self._recorded.items():
+            for data, received_ns in subscription.take_all(limit):
+                self._record(topic, data, received_ns or time.time_ns())
+
+    def _record(self, topic: str, data: bytes, received_ns: int) -> None:
         if self.state is not RecorderState.RECORDING or self.writer is None:
             self.dropped += 1
             return
-        log_time_ns = max(time.time_ns(), self._last_ns.get(topic, 0))
+        log_time_ns = max(received_ns, self._last_ns.get(topic, 0))
         self._last_ns[topic] = log_time_ns
         try:
             self.writer.write(topic, data, log_time_ns)
@@ -367,7 +391,13 @@ class RecorderNode(SoftinductNode):
             **values)])
 
     def close(self) -> None:
-        """Finish the bag (index, summary, ``metadata.yaml``); after a write error only close."""
+        """Record what is still waiting, finish the bag (index, summary, ``metadata.yaml``); after a
+        write error only close."""
+        if self._polled:
+            self._take()
+            for subscription in self._recorded.values():
+                subscription.destroy()
+            self._recorded.clear()
         if self.writer is not None and not self.writer.closed:
             try:
                 self.writer.close()

@@ -265,3 +265,20 @@ def test_loss_at_1khz_on_four_topics(processes: ProcessGroup, tmp_path: Path) ->
           f"gaps {gaps}, first frame {first}")
     for topic, f in frames.items():
         assert len(f) <= sent[topic] and np.all(np.diff(f) > 0), topic  # no duplicates, in order
+
+
+@pytest.mark.ros
+def test_read_every_take_period_the_log_time_is_the_receive_time(processes: ProcessGroup, tmp_path: Path) -> None:
+    # read every 0.2 s: a log time taken when the recorder reads would lag the stamps by ~0.1 s
+    recorder = _recorder(processes, tmp_path, "bag_name:=polled", "take_period_s:=0.2")
+    publisher = _publish(processes, "hdr", "--topics", "/hdr", "--rate-hz", "100", "--duration-s", "2")
+    sent = _wait_done(processes, publisher)
+    time.sleep(0.5)
+    assert processes.stop(recorder) == 0, processes.log(recorder)
+    with BagReader(tmp_path / "polled") as reader:
+        lags_s = [(message.log_time_ns - (obj.stamp.sec * 10**9 + obj.stamp.nanosec)) * 1e-9
+                  for message, obj in reader.decoded(["/hdr"])]
+    assert len(lags_s) == sent["/hdr"]
+    print(f"log time - stamp: median {1e3 * float(np.median(lags_s)):.2f} ms, max {1e3 * max(lags_s):.1f} ms")
+    assert min(lags_s) >= 0.0
+    assert float(np.median(lags_s)) < 0.02
