@@ -52,8 +52,10 @@ def test_replayed_scans_pass_the_stamp_check_on_the_bag_clock(processes: Process
     calibration = processes.start([PYTHON, "-m", "softinduct_ros.nodes.calibration", "--ros-args",
                                    "-p", "use_sim_time:=true", "-p", "diagnostics_period_s:=0.2"], "calibration")
     peer.wait_matched(["/actuator_lengths"])
+    # /clock is published from the player's start, playback after delay_s: 3 s for the calibration's
+    # /clock subscription to match first (with 1.5 s a loaded run once rejected 152 scans as no_clock)
     player = processes.start([PYTHON, "-m", "softinduct_ros.nodes.player", "--ros-args", "-p", f"bag:={bag}",
-                              "-p", "clock_rate_hz:=100.0", "-p", "delay_s:=1.5"], "player")
+                              "-p", "clock_rate_hz:=100.0", "-p", "delay_s:=3.0"], "player")
     assert wait_for(lambda: player.poll() is not None, timeout_s=40), processes.log(player)
     lengths = [m for _, m in peer.received["/actuator_lengths"]]
     stamps_ns = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in lengths]
