@@ -16,7 +16,7 @@ test-timing: setup
 test-fast: setup
 	$(PY) -m pytest -m "not slow"
 
-# The main job: the revolute-joint experiment through the multi-process ROS graph (README).
+# The main job: the revolute-joint experiment through the real ROS graph (README).
 # make run ARGS=--full plays the seed's whole protocol; see softinduct experiment --help.
 run: setup
 	$(VENV)/bin/softinduct experiment revolute $(ARGS)

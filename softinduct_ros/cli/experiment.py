@@ -1,4 +1,4 @@
-"""``softinduct experiment BED``: a seed experiment through the real multi-process ROS graph.
+"""``softinduct experiment BED``: a seed experiment through the real ROS graph (launch file, DDS, recorded bag).
 
 The main job (``make run``), end to end:
 
@@ -146,9 +146,10 @@ def run_graph_experiment(run: GraphExperiment) -> dict[str, Any]:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``experiment`` to the top-level parser."""
     parser = subparsers.add_parser(
-        "experiment", help="run a seed experiment through the multi-process ROS graph (make run)",
-        description="Calibrate from a simulated sweep, launch the whole graph (one process per node, "
-                    "recorder included), and print the seed's tracking metrics of the recorded bag.")
+        "experiment", help="run a seed experiment through the real ROS graph (make run)",
+        description="Calibrate from a simulated sweep, launch the whole ROS graph (recorder included; "
+                    "every node in one process by default, see --deployment), and print the seed's "
+                    "tracking metrics of the recorded bag.")
     parser.add_argument("bed", choices=[BedKind.REVOLUTE.value], help="simulated test bed")
     parser.add_argument("--steps", type=int, default=8, help="reference steps (seed protocol: 21; default 8)")
     parser.add_argument("--full", action="store_true", help="the seed's whole protocol: 21 steps of 10 s")
