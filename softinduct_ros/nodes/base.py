@@ -24,6 +24,7 @@ from softinduct_ros.nodes.intra_process import LocalPublisher, LocalSubscription
 from softinduct_ros.nodes.parameters import Consistency, ParameterSpec, ParameterTable
 from softinduct_ros.nodes.periodic import PeriodicTask, start_periodic
 from softinduct_ros.nodes.runtime import StopRequest
+from softinduct_ros.nodes.sampled_input import SampledInput
 
 __all__ = ["STAMP_PARAMETERS", "SoftinductNode"]
 
@@ -61,6 +62,7 @@ class SoftinductNode(Node):
     ) -> None:
         super().__init__(node_name, **node_kwargs)
         self._local_bus = bus_for(self.context)
+        self._sampled_inputs: list[SampledInput] = []
         self.stop_request: StopRequest | None = None
         self.params = ParameterTable(self, specs, consistency, on_change=self._parameters_changed)
         self._stamp_gate = StampGate(self._freshness())
@@ -102,10 +104,21 @@ class SoftinductNode(Node):
             publisher = publisher.dds
         return super().destroy_publisher(publisher)
 
+    def sample_input(self, msg_type: Any, topic: str, qos: QoSProfile,
+                     on_sample: Callable[[Any, float], None]) -> SampledInput:
+        """A side input this node only samples (:class:`~softinduct_ros.nodes.sampled_input.SampledInput`:
+        call its ``refresh()`` where the newest value is needed); released with the node."""
+        sampled = SampledInput(self, msg_type, topic, qos, on_sample)
+        self._sampled_inputs.append(sampled)
+        return sampled
+
     def destroy_node(self) -> None:
-        """Leave the bus (no more in-process deliveries to this node), then destroy the node."""
+        """Leave the bus (no more in-process deliveries to this node), release the sampled inputs,
+        then destroy the node."""
         if getattr(self, "_local_bus", None) is not None:
             self._local_bus.forget_node(self)
+        for sampled in getattr(self, "_sampled_inputs", ()):
+            sampled.destroy()
         super().destroy_node()
 
     def on_parameters_changed(self, names: set[str]) -> None:

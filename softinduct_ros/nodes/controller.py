@@ -239,9 +239,11 @@ class ControllerNode(SoftinductNode):
             self.create_subscription(JointEstimate, "/joint_estimate", self._on_estimate, 10)
         if self._mode in _REVOLUTE:
             # Sensor streams are published best-effort; a best-effort subscription matches any publisher.
-            self.create_subscription(ActuatorLengthArray, values["lengths_topic"], self._on_lengths,
-                                     qos_profile_sensor_data)
-            self.create_subscription(PressureArray, "/pressures", self._on_pressures, qos_profile_sensor_data)
+            # Only the newest of each is used, at the cycle: sampled, not a callback per message.
+            self._samples = (
+                self.sample_input(ActuatorLengthArray, values["lengths_topic"], qos_profile_sensor_data,
+                                  self._on_lengths),
+                self.sample_input(PressureArray, "/pressures", qos_profile_sensor_data, self._on_pressures))
 
     def on_parameters_changed(self, names: set[str]) -> None:
         """Rebuild the controller from the accepted values (validated by ``_check``)."""
@@ -281,10 +283,10 @@ class ControllerNode(SoftinductNode):
         position = self._pick_feedback(msg.name, msg.position)
         self._received(msg.header.stamp, position, True, None)
 
-    def _on_lengths(self, msg: ActuatorLengthArray) -> None:
+    def _on_lengths(self, msg: ActuatorLengthArray, _delay_s: float = 0.0) -> None:
         self._lengths = self._pick_lengths(msg.names, msg.length_m, msg.valid)
 
-    def _on_pressures(self, msg: PressureArray) -> None:
+    def _on_pressures(self, msg: PressureArray, _delay_s: float = 0.0) -> None:
         self._pressures = self._pick_pressures(msg.names, msg.pressure_pa)
 
     # --- loop --------------------------------------------------------------------------------
@@ -299,6 +301,8 @@ class ControllerNode(SoftinductNode):
     def _update(self, reference: FloatArray, feedback: Feedback, dt_s: float, valid: bool) -> Any:
         lengths = forces = None
         if self._mode in _REVOLUTE:
+            for sample in self._samples:
+                sample.refresh()
             lengths = self._lengths if self._lengths is not None else np.full(2, math.nan)
             forces = self._forces(feedback, lengths)
         return control_step(self._mode, self._controller, reference,

@@ -136,7 +136,8 @@ class JointEstimatorNode(SoftinductNode):
         self._estimate_pub = self.create_publisher(JointEstimate, "joint_estimate", OUTPUT_QOS)
         if self._config.mode in (JointMode.REVOLUTE, JointMode.CONTINUUM):
             self.create_subscription(ActuatorLengthArray, "actuator_lengths", self._on_lengths, SCAN_STREAM_QOS)
-            self.create_subscription(PressureArray, "pressures", self._on_pressures, qos_profile_sensor_data)
+            self._pressure_sample = self.sample_input(PressureArray, "pressures", qos_profile_sensor_data,
+                                                      self._on_pressures)
         else:
             self.create_subscription(InductanceArray, "inductance", self._on_inductance, SCAN_STREAM_QOS)
         self._invalid = 0
@@ -158,11 +159,12 @@ class JointEstimatorNode(SoftinductNode):
         """Rebuild the estimator (its filter and rate state restart)."""
         self._configure()
 
-    def _on_pressures(self, msg: PressureArray) -> None:
+    def _on_pressures(self, msg: PressureArray, delay_s: float = 0.0) -> None:
         values = self._pressure_inputs.pick(msg.names, msg.pressure_pa)
-        self._pressures = (self.get_clock().now().nanoseconds * 1e-9, values)
+        self._pressures = (self.get_clock().now().nanoseconds * 1e-9 - delay_s, values)  # arrival, node clock
 
     def _fresh_pressures(self) -> list[float]:
+        self._pressure_sample.refresh()
         if self._pressures is None:
             return _NAN2
         received_s, values = self._pressures

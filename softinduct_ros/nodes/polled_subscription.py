@@ -25,22 +25,24 @@ __all__ = ["PolledSubscription"]
 
 
 class PolledSubscription:
-    """A raw subscription of ``node`` to ``topic`` read by :meth:`take_all` (see the module)."""
+    """A subscription of ``node`` to ``topic`` read by :meth:`take_all` (see the module); ``raw``:
+    messages come as serialized CDR, else as message objects."""
 
-    def __init__(self, node: Node, msg_class: type, topic: str, qos: QoSProfile) -> None:
+    def __init__(self, node: Node, msg_class: type, topic: str, qos: QoSProfile, raw: bool = True) -> None:
         self.topic = topic
         self._msg_class = msg_class
+        self._raw = raw
         check_is_valid_msg_type(msg_class)  # loads the type support, as Node.create_subscription does
         with node.handle:
             self._handle: Any = _rclpy.Subscription(node.handle, msg_class, topic, qos.get_c_qos_profile())
 
-    def take_all(self, limit: int) -> list[tuple[bytes, int]]:
+    def take_all(self, limit: int) -> list[tuple[Any, int]]:
         """Up to ``limit`` messages that arrived since the last call, oldest first, each as
-        ``(serialized CDR, rmw receive time in ns since the epoch, 0 where unknown)``."""
-        taken: list[tuple[bytes, int]] = []
+        ``(message, rmw receive time in ns since the epoch, 0 where unknown)``."""
+        taken: list[tuple[Any, int]] = []
         with self._handle:
             while len(taken) < limit:
-                result = self._handle.take_message(self._msg_class, True)
+                result = self._handle.take_message(self._msg_class, self._raw)
                 if result is None:
                     break
                 data, info = result
