@@ -1,7 +1,9 @@
-"""A raw DDS subscription that no executor serves: its owner takes what arrived, when it chooses.
+"""A DDS subscription that no executor serves: its owner takes what arrived, when it chooses.
 
 An executor wakes its thread and runs a callback per message; for a node that only stores what
-it receives (the recorder) that per-message wake-up is most of its cost. Measured on this 2-core
+it receives (the recorder, serialized messages) or only samples the newest value
+(:mod:`softinduct_ros.nodes.sampled_input`, message objects) that per-message wake-up is most
+of its cost. Measured on this 2-core
 VM, one process receiving 2,500 small messages/s from another (``InductanceArray``, Fast DDS):
 EventsExecutor with a callback per message 0.32-0.34 core (128-135 us per message), the same
 subscription read every 10 ms with :meth:`PolledSubscription.take_all` 0.10-0.11 core (37-41 us per
