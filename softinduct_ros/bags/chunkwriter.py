@@ -1,7 +1,8 @@
 """An MCAP file (rosbag2 ``ros2`` profile) written from whole chunks: copied ones and ones built from arrays.
 
-:class:`~softinduct_ros.bags.mcapfile.McapFile` adds messages one at a time (the mcap library's
-Writer, ~15 us per message in Python). ``bag reprocess`` instead
+Every MCAP file we write goes through it: :class:`~softinduct_ros.bags.mcapfile.McapFile` (the
+recorder's and recovery's files) hands it the message records it buffered, chunk by chunk, and
+``bag reprocess``
 
 - copies the input's chunks verbatim (record and message indexes, compression kept) when the
   output uses the input's schema and channel ids: :meth:`ChunkFileWriter.copy_chunk`;
@@ -43,7 +44,7 @@ from mcap.writer import LIBRARY_IDENTIFIER
 from numpy.typing import NDArray
 
 from softinduct_ros import __version__
-from softinduct_ros.bags.mcapfile import DEFAULT_CHUNK_SIZE_BYTES, FileSink
+from softinduct_ros.bags.filesink import DEFAULT_CHUNK_SIZE_BYTES, FileSink
 
 __all__ = ["MCAP_MAGIC", "ChunkFileWriter"]
 
@@ -97,6 +98,11 @@ class ChunkFileWriter:
         self._counts.update(counts)
 
     # ------------------------------------------------------------------ content
+    @property
+    def size_bytes(self) -> int:
+        """Bytes written to the file so far."""
+        return self._sink.tell()
+
     @property
     def message_counts(self) -> dict[int, int]:
         """Messages written per channel id."""
@@ -192,6 +198,10 @@ class ChunkFileWriter:
         offset = self._sink.tell()
         self._record(Metadata(name=name, metadata=dict(values)))
         self._metadata.append(MetadataIndex(offset=offset, length=self._sink.tell() - offset, name=name))
+
+    def fsync(self) -> None:
+        """Force everything written so far to the storage device."""
+        self._sink.fsync()
 
     # ------------------------------------------------------------------ end
     def finish(self) -> None:

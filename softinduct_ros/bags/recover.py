@@ -28,7 +28,8 @@ from mcap.opcode import Opcode
 from mcap.records import Channel, Message, Schema
 
 from softinduct_ros.bags.errors import BagConfigError, BagReadError
-from softinduct_ros.bags.mcapfile import DEFAULT_CHUNK_SIZE_BYTES, McapFile, write_error
+from softinduct_ros.bags.filesink import DEFAULT_CHUNK_SIZE_BYTES, write_error
+from softinduct_ros.bags.mcapfile import McapFile
 from softinduct_ros.bags.metadata import (
     FileRecord,
     TopicRecord,

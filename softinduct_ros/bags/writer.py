@@ -33,7 +33,8 @@ from rosbags.typesys.store import Typestore
 from softinduct_ros import __version__
 from softinduct_ros.bags.closing import Closing
 from softinduct_ros.bags.errors import BagConfigError, BagWriteError
-from softinduct_ros.bags.mcapfile import DEFAULT_CHUNK_SIZE_BYTES, McapFile, write_error
+from softinduct_ros.bags.filesink import DEFAULT_CHUNK_SIZE_BYTES, write_error
+from softinduct_ros.bags.mcapfile import McapFile
 from softinduct_ros.bags.metadata import (
     FileRecord,
     TopicRecord,

@@ -22,7 +22,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
 
-from softinduct_ros.bags import mcapfile
+from softinduct_ros.bags import filesink
 from softinduct_ros.bags.errors import BagConfigError, BagWriteError
 from softinduct_ros.bags.recover import recover_bag
 from softinduct_ros.bags.writer import BagWriter
@@ -213,7 +213,7 @@ def _fail_writes(monkeypatch: pytest.MonkeyPatch) -> None:
     def no_space(fd: int, data: bytes) -> int:
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(mcapfile.os, "write", no_space)
+    monkeypatch.setattr(filesink.os, "write", no_space)
 
 
 def _header_bytes(index: int) -> bytes:
