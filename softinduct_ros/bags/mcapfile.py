@@ -1,21 +1,27 @@
 """One crash-safe MCAP file in the rosbag2 ``ros2`` profile (shared by the writer and recovery).
 
 Messages are appended as complete MCAP message records to one in-memory buffer (a packed header
-and the CDR bytes, about 1 us per message) and written as a chunk with its message indexes by
-:class:`~softinduct_ros.bags.chunkwriter.ChunkFileWriter` (numpy index, zstd off the GIL) when the
-buffer reaches ``chunk_size_bytes`` or on :meth:`McapFile.flush`, which then fsyncs. So after a
-flush every message written so far is in complete, CRC-protected chunks on disk: a killed process
-loses only the open chunk, and ``recover`` rebuilds the summary from the chunks. (The mcap
-library's Writer, used here before, cost ~4 us per message and ~3.5 ms of Python per flush of
-6,000 messages for the message indexes.)
+and the CDR bytes, about 1 us per message). When the buffer reaches ``chunk_size_bytes`` or on
+:meth:`McapFile.flush`, the buffer is handed to the file's writer thread, which writes it as a
+chunk with its message indexes through
+:class:`~softinduct_ros.bags.chunkwriter.ChunkFileWriter` (numpy indexes; zstd, the file write
+and the fsync release the GIL), in order, so the caller's thread (in a composed graph: the
+control loop's) does not wait the ~3 ms a flush of one second at 1 kHz takes, as rosbag2's
+cache consumer thread spares its recorder. ``flush(wait=True)`` returns once everything is on
+disk. After a flush every message written before it is, a few ms later, in complete,
+CRC-protected chunks on disk: a killed process loses the open chunk and what the thread had not
+written yet, and ``recover`` rebuilds the summary from the chunks. A disk error in the thread is
+raised by the next call. (The mcap library's Writer, used here before, cost ~4 us per message
+and ~3.5 ms of Python per flush of 6,000 messages for the message indexes.)
 """
 
 from __future__ import annotations
 
 import struct
 from array import array
-from collections import defaultdict
-from collections.abc import Mapping
+from collections import defaultdict, deque
+from collections.abc import Callable, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +38,8 @@ _MAX_TIME_NS = (1 << 64) - 1
 #: A message record's opcode, record length, channel id, sequence, log and publish time.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 _MESSAGE_FIELDS_BYTES = _MESSAGE_HEAD.size - 9
+#: Chunks handed to the writer thread and not yet written before ``write`` waits (memory bound).
+_MAX_PENDING_CHUNKS = 4
 
 
 class McapFile:
@@ -54,6 +62,9 @@ class McapFile:
         self._message_count = 0
         self._start_ns = _MAX_TIME_NS
         self._end_ns = 0
+        self._thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"mcap {path.name}")
+        self._pending: deque[Future[None]] = deque()
+        self._thread_failed = False
         self._open_chunk()
 
     def _open_chunk(self) -> None:
@@ -64,7 +75,12 @@ class McapFile:
 
     @property
     def size_bytes(self) -> int:
-        """Bytes on disk (the open chunk is not counted until it is closed)."""
+        """Bytes on disk (the open chunk is not counted until it is closed).
+
+        Waits for the chunks queued on the writer thread (their compressed size is only known once
+        written), so a writer that splits by size writes its chunks in effect synchronously.
+        """
+        self._wait()
         return self._file.size_bytes
 
     @property
@@ -91,6 +107,7 @@ class McapFile:
         self, topic: TopicRecord, definition: str, schema_encoding: str = "ros2msg"
     ) -> None:
         """Register ``topic`` (and its type's schema, once per type) in the file."""
+        self._wait()
         schema_id = self._schema_ids.get(topic.msgtype)
         if schema_id is None:
             schema_id = len(self._schema_ids) + 1
@@ -126,17 +143,45 @@ class McapFile:
             self._close_chunk()
 
     def _close_chunk(self) -> None:
-        """Write the open chunk (if any message is in it) with its message indexes."""
+        """Hand the open chunk (if any message is in it) to the writer thread."""
         if self._offsets:
-            self._file.write_records(np.frombuffer(self._records, np.uint8), np.frombuffer(self._offsets, np.int64),
-                                     np.frombuffer(self._record_channels, np.uint16),
-                                     np.frombuffer(self._log_times, np.int64))
+            self._submit(self._file.write_records, np.frombuffer(self._records, np.uint8),
+                         np.frombuffer(self._offsets, np.int64), np.frombuffer(self._record_channels, np.uint16),
+                         np.frombuffer(self._log_times, np.int64))
             self._open_chunk()
 
-    def flush(self) -> None:
-        """Close the open chunk, write it and fsync: everything written so far is on disk."""
+    def _submit(self, action: Callable[..., None], *args: Any) -> None:
+        """Queue ``action(*args)`` on the writer thread; raise an earlier failure of it first."""
+        while self._pending and (self._pending[0].done() or len(self._pending) >= _MAX_PENDING_CHUNKS):
+            self._pending.popleft().result()
+        self._pending.append(self._thread.submit(self._in_thread, action, *args))
+
+    def _in_thread(self, action: Callable[..., None], *args: Any) -> None:
+        """Run ``action(*args)`` on the writer thread; after a failure write nothing more."""
+        if self._thread_failed:
+            return
+        try:
+            action(*args)
+        except BaseException:
+            self._thread_failed = True
+            raise
+
+    def _wait(self) -> None:
+        """Return once the writer thread has done everything queued (raising its error, if any)."""
+        while self._pending:
+            self._pending.popleft().result()
+
+    def flush(self, *, wait: bool = True) -> None:
+        """Close the open chunk and have it written and fsynced.
+
+        Args:
+            wait: return only once everything written so far is on disk; else return at once
+                (the writer thread writes and fsyncs in order).
+        """
         self._close_chunk()
-        self._file.fsync()
+        self._submit(self._file.fsync)
+        if wait:
+            self._wait()
 
     def finish(self, information: Mapping[str, Any]) -> FileRecord:
         """Write the ``rosbag2`` metadata record, the index and summary, fsync and close.
@@ -145,10 +190,16 @@ class McapFile:
             information: this file's rosbag2 metadata (what ``ros2 bag info file.mcap`` shows).
         """
         self._close_chunk()
+        try:
+            self._wait()
+        finally:
+            self._thread.shutdown()
         self._file.add_metadata("rosbag2", {"serialized_metadata": dump_metadata(information)})
         self._file.finish()
         return self.record()
 
     def abort(self) -> None:
         """Close the file without index or summary (after a write error)."""
+        self._thread.shutdown(cancel_futures=True)
+        self._pending.clear()
         self._file.abort()

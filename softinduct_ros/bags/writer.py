@@ -8,7 +8,8 @@ Layout, as ``ros2 bag record -s mcap`` writes it::
 
 Crash safety: the open chunk is closed, written and fsynced at least every ``flush_interval_s``
 (on :meth:`BagWriter.write` when due, and whenever the owner calls :meth:`BagWriter.flush`, e.g.
-from a timer), so a SIGKILL loses at most that much data. The index and summary are written at
+from a timer), so a SIGKILL loses at most that much data (plus the few ms the file's writer
+thread needs to compress and write it: :mod:`softinduct_ros.bags.mcapfile`). The index and summary are written at
 :meth:`BagWriter.split` / :meth:`BagWriter.close`; a killed writer leaves complete chunks without
 index, which :func:`softinduct_ros.bags.recover.recover_bag` turns back into an indexed bag.
 (rosbags' own Writer keeps every chunk's index in memory until close, and the rosbag2 C++ writer
@@ -280,7 +281,7 @@ class BagWriter(Closing):
             self._failure = err
             raise
         if time.monotonic() >= self._next_flush:
-            self.flush()
+            self.flush(wait=False)
 
     def _split_due(self, log_time_ns: int) -> bool:
         by_size = self._max_size_bytes and self._file.size_bytes >= self._max_size_bytes
@@ -289,14 +290,18 @@ class BagWriter(Closing):
         )
         return bool(by_size or by_time)
 
-    def flush(self) -> None:
+    def flush(self, *, wait: bool = True) -> None:
         """Close the open chunk, write it and fsync (a no-op for an empty chunk but the fsync).
+
+        Args:
+            wait: return once it is on disk; else leave the writing to the file's writer thread
+                (a disk error is then raised by a later call).
 
         Raises:
             BagWriteError: the disk refused the data.
         """
         self._check_usable()
-        self._guard(self._file.flush)
+        self._guard(lambda: self._file.flush(wait=wait))
         self._next_flush = time.monotonic() + self._flush_interval_s
 
     def split(self) -> Path:

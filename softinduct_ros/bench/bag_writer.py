@@ -5,6 +5,10 @@ Four topics round robin (std_msgs/Header, std_msgs/Bool, a 4-channel InductanceA
 (index, summary, metadata.yaml), with and without zstd chunk compression. BagWriter also fsyncs
 once per flush interval (1 s); rosbags' writer never fsyncs.
 
+Also the time a flush keeps the caller's thread (in the all-in-one deployment: the control loop's)
+for one second of a 1 kHz graph's messages, with the chunk left to the file's writer thread
+(``flush(wait=False)``, what the recorder does) and, as the baseline, waited for.
+
 Run: ``.venv/bin/python -m softinduct_ros.bench.bag_writer [n_messages]``.
 """
 
@@ -109,6 +113,28 @@ def _measure(
     }
 
 
+def flush_stall_ms(payloads: list[tuple[str, str, bytes]], per_flush: int = 6_000,
+                   flushes: int = 10) -> dict[str, dict[str, float]]:
+    """Median and longest time in the caller's ``flush`` (ms), without and with waiting for the disk."""
+    results = {}
+    for label, wait in (("no_wait", False), ("wait", True)):
+        with tempfile.TemporaryDirectory() as tmp:
+            stalls = []
+            with BagWriter(Path(tmp) / "stall", flush_interval_s=3600.0) as writer:
+                for topic, msgtype, _ in payloads:
+                    writer.add_topic(topic, msgtype)
+                for flush in range(flushes):
+                    for index in range(per_flush):
+                        topic, _, data = payloads[index % len(payloads)]
+                        writer.write(topic, data, 1_000_000 * (flush * per_flush + index))
+                    start = time.perf_counter()
+                    writer.flush(wait=wait)
+                    stalls.append((time.perf_counter() - start) * 1e3)
+                    time.sleep(0.01)  # let the writer thread finish, as a real second of data would
+        results[label] = {"median_ms": float(np.median(stalls)), "max_ms": max(stalls)}
+    return results
+
+
 def main(n_messages: int = 200_000) -> dict[str, Any]:
     """Run the benchmark, print a table and return the figures."""
     payloads = sample_payloads()
@@ -124,6 +150,7 @@ def main(n_messages: int = 200_000) -> dict[str, Any]:
         ratio = ours["msg_per_s"] / theirs["msg_per_s"]
         results[label] = {"softinduct": ours, "rosbags": theirs, "ratio": ratio}
         rows.append((label, ours, theirs, ratio))
+    results["flush_stall"] = stall = flush_stall_ms(payloads)
     mean_bytes = results["mean_payload_bytes"]
     print(f"BagWriter vs rosbags Writer (MCAP), {n_messages} messages, mean {mean_bytes:.0f} B")
     header = ("chunks", "softinduct msg/s", "MB/s", "rosbags msg/s", "MB/s", "ratio")
@@ -133,6 +160,9 @@ def main(n_messages: int = 200_000) -> dict[str, Any]:
             f"{label:<7} {ours['msg_per_s']:>17,.0f} {ours['mb_per_s']:>7.2f} "
             f"{theirs['msg_per_s']:>14,.0f} {theirs['mb_per_s']:>7.2f} {ratio:>6.2f}"
         )
+    print("caller's time in flush, 6,000 messages (1 s at 1 kHz), zstd: "
+          f"{stall['no_wait']['median_ms']:.2f} ms median, {stall['no_wait']['max_ms']:.2f} max, left to the writer "
+          f"thread; {stall['wait']['median_ms']:.2f} / {stall['wait']['max_ms']:.2f} ms waited for")
     return results
 
 

@@ -326,6 +326,10 @@ def run_recorder_section(options: SuiteOptions, runs: dict[str, dict[str, Any]])
                               theirs["msg_per_s"], "rosbags Writer (same run)"))
         figures.append(figure(f"recorder write path MB/s ({chunks})", ours["mb_per_s"], "MB/s", config,
                               theirs["mb_per_s"], "rosbags Writer (same run)"))
+    stall = result["flush_stall"]
+    figures.append(figure("recorder flush time on the caller's thread", stall["no_wait"]["max_ms"], "ms",
+                          "BagWriter.flush(wait=False), longest of 10 flushes of 6,000 messages (1 s at 1 kHz), zstd",
+                          stall["wait"]["max_ms"], "flush(wait=True), same run"))
     key = best_run(runs)
     if key is not None and runs[key]["bag"]:
         figures += recorder_node_figures(runs[key], key)

@@ -285,12 +285,12 @@ class RecorderNode(SoftinductNode):
         self._error = str(err)
         self.get_logger().error(f"recording stopped: {err}")
 
-    def _guarded(self, action: str) -> tuple[bool, str]:
-        """Run ``writer.<action>()`` unless failed; returns (success, message) for a service."""
+    def _guarded(self, action: str, **options: bool) -> tuple[bool, str]:
+        """Run ``writer.<action>(**options)`` unless failed; returns (success, message) for a service."""
         if self.writer is None or self.state in (RecorderState.FAILED, RecorderState.CLOSED):
             return False, f"not recording ({self.state.value}): {self._error}"
         try:
-            result = getattr(self.writer, action)()
+            result = getattr(self.writer, action)(**options)
         except BagWriteError as err:
             self._fail(err)
             return False, str(err)
@@ -298,7 +298,7 @@ class RecorderNode(SoftinductNode):
 
     def _flush(self) -> None:
         if self.state in (RecorderState.RECORDING, RecorderState.PAUSED):
-            self._guarded("flush")
+            self._guarded("flush", wait=False)
 
     # ------------------------------------------------------------------ discovery
     def discover(self) -> None:

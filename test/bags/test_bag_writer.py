@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import errno
 import shutil
+import threading
 from pathlib import Path
 
 import pytest
@@ -263,6 +264,48 @@ def test_flush_puts_everything_written_on_disk(tmp_path: Path) -> None:
     shutil.copy(tmp_path / "live" / "live_0.mcap", snapshot / "snapshot_0.mcap")
     writer.close()
     assert recover_bag(snapshot).topic_counts == {"/h": 25}
+
+
+def test_flush_without_wait_leaves_the_disk_to_the_writer_thread(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    disk = threading.Event()
+    real_fsync = filesink.os.fsync
+
+    def slow_fsync(fd: int) -> None:
+        assert disk.wait(timeout=30.0), "the test never released the disk"
+        real_fsync(fd)
+
+    writer = BagWriter(tmp_path / "live", flush_interval_s=3600.0)
+    writer.add_topic("/h", "std_msgs/msg/Header")
+    for index in range(25):
+        writer.write("/h", _header_bytes(index), index + 1)
+    monkeypatch.setattr(filesink.os, "fsync", slow_fsync)
+    writer.flush(wait=False)  # returns although the fsync cannot finish yet
+    writer.write("/h", _header_bytes(25), 26)
+    disk.set()
+    writer.flush()
+    snapshot = tmp_path / "snapshot"
+    snapshot.mkdir()
+    shutil.copy(tmp_path / "live" / "live_0.mcap", snapshot / "snapshot_0.mcap")
+    writer.close()
+    assert recover_bag(snapshot).topic_counts == {"/h": 26}
+
+
+def test_disk_error_on_the_writer_thread_is_raised_by_the_next_call(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    writer = BagWriter(tmp_path / "b")
+    writer.add_topic("/h", "std_msgs/msg/Header")
+    writer.write("/h", _header_bytes(0), 1)
+    _fail_writes(monkeypatch)
+    writer.flush(wait=False)
+    with pytest.raises(BagWriteError, match="b_0.mcap") as caught:
+        writer.flush()
+    assert caught.value.errno == errno.ENOSPC
+    with pytest.raises(BagWriteError, match="stopped after a write error"):
+        writer.write("/h", _header_bytes(1), 2)
+    writer.close()
 
 
 def test_context_manager_closes_bag_when_body_raises(tmp_path: Path) -> None:
