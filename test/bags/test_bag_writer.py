@@ -221,14 +221,17 @@ def _header_bytes(index: int) -> bytes:
     return serialize(make_message("std_msgs/msg/Header", index), "std_msgs/msg/Header")
 
 
+@pytest.mark.parametrize("left_to_thread", [False, True], ids=["flush", "flush_without_wait_then_flush"])
 def test_disk_full_raises_bag_write_error_naming_file_and_errno(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, left_to_thread: bool
 ) -> None:
     writer = BagWriter(tmp_path / "b")
     writer.add_topic("/h", "std_msgs/msg/Header")
     writer.write("/h", _header_bytes(0), 1)
     _fail_writes(monkeypatch)
     with pytest.raises(BagWriteError, match="b_0.mcap") as caught:
+        if left_to_thread:  # the writer thread fails; this call or the next raises its error
+            writer.flush(wait=False)
         writer.flush()
     assert caught.value.errno == errno.ENOSPC
     with pytest.raises(BagWriteError, match="stopped after a write error"):
@@ -290,22 +293,6 @@ def test_flush_without_wait_leaves_the_disk_to_the_writer_thread(
     shutil.copy(tmp_path / "live" / "live_0.mcap", snapshot / "snapshot_0.mcap")
     writer.close()
     assert recover_bag(snapshot).topic_counts == {"/h": 26}
-
-
-def test_disk_error_on_the_writer_thread_is_raised_by_the_next_call(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    writer = BagWriter(tmp_path / "b")
-    writer.add_topic("/h", "std_msgs/msg/Header")
-    writer.write("/h", _header_bytes(0), 1)
-    _fail_writes(monkeypatch)
-    writer.flush(wait=False)
-    with pytest.raises(BagWriteError, match="b_0.mcap") as caught:
-        writer.flush()
-    assert caught.value.errno == errno.ENOSPC
-    with pytest.raises(BagWriteError, match="stopped after a write error"):
-        writer.write("/h", _header_bytes(1), 2)
-    writer.close()
 
 
 def test_context_manager_closes_bag_when_body_raises(tmp_path: Path) -> None:
