@@ -14,6 +14,10 @@ Scripted (open-loop) valve sequences, selected by ``--protocol`` or ``--duration
 
     softinduct simulate continuum --protocol calibration --duration 60 --seed 3 --record bags/cal --json
     softinduct simulate bellows --protocol lateral --json     # §6.4.2: three levelled ~14 mm offsets
+
+``--coil-play-rad`` gives the bellows coils a play (sensor hysteresis) in every mode; calibrate
+with the same play as the loop runs (``--calibrate-to F --coil-play-rad W``, then ``--params F
+--coil-play-rad W``).
 """
 
 from __future__ import annotations
@@ -83,6 +87,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                         help="write a rosbag2 MCAP bag of the graph's topics to this new folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--coil-play-rad", type=float, default=None, metavar="RAD",
+                        help="bellows: play between each half's bend and the bend its coils see (sensor "
+                             "hysteresis, 0-0.2 rad; default 0; 0.0097 gives the seed's 1.11 deg calibration "
+                             "error, Table 6.3); applies to the calibration, scripted and closed-loop runs alike")
     loop = parser.add_argument_group("closed loop (the default: the seed's step protocol and controller)")
     loop.add_argument("--controller", choices=[m.value for m in ControllerMode], default=None,
                       help="controller (default: the seed's: revolute_pid, continuum_rate, bellows_rate)")
@@ -102,6 +110,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _handle(args: argparse.Namespace) -> int:
     kind = BedKind(args.bed)
+    _check_coil_play(args, kind)
     if args.calibrate_to is not None:
         return _calibrate(args, kind)
     loop_options = [name for name in _CLOSED_LOOP_OPTIONS if getattr(args, name) is not None]
@@ -113,6 +122,20 @@ def _handle(args: argparse.Namespace) -> int:
     return _scripted(args, kind) if scripted_options else _closed_loop(args, kind)
 
 
+def _check_coil_play(args: argparse.Namespace, kind: BedKind) -> None:
+    play = args.coil_play_rad
+    if play is None:
+        return
+    if kind is not BedKind.BELLOWS:
+        raise SimConfigError(f"--coil-play-rad applies to the bellows bed, not {kind.value}")
+    if not 0.0 <= play <= 0.2:
+        raise SimConfigError(f"--coil-play-rad {play} must be in [0, 0.2] rad (0: no play)")
+
+
+def _coil_play(args: argparse.Namespace) -> float:
+    return args.coil_play_rad or 0.0
+
+
 def _flags(names: list[str]) -> str:
     return ", ".join(f"--{name.replace('_', '-')}" for name in names)
 
@@ -121,7 +144,7 @@ def _scripted(args: argparse.Namespace, kind: BedKind) -> int:
     if args.duration is not None and not args.duration > 0.0:
         raise SimConfigError(f"--duration {args.duration} must be > 0 s")
     protocol = ProtocolKind(args.protocol or ProtocolKind.CALIBRATION.value)
-    bed = build_bed(kind, seed=args.seed)
+    bed = build_bed(kind, seed=args.seed, coil_play_rad=_coil_play(args))
     schedule = schedule_for(kind, protocol, bed.max_pressure_pa)
     recorder = None
     if args.record is not None:
@@ -158,7 +181,7 @@ def lateral_trials(trace: Trace, cable_length_m: float) -> list[dict[str, float]
 def _experiment_config(args: argparse.Namespace, kind: BedKind, controller_values: dict[str, Any]) -> ExperimentConfig:
     mode = ControllerMode(args.controller) if args.controller else SEED_CONTROLLER[kind]
     optional = {"steps": args.steps, "step_duration_s": args.step_duration, "load_torque_n_m": args.load_torque,
-                "end_mass_kg": args.mass}
+                "end_mass_kg": args.mass, "coil_play_rad": args.coil_play_rad}
     return ExperimentConfig(mode, FeedbackKind(args.feedback or FeedbackKind.ESTIMATE.value), seed=args.seed,
                             controller_parameters=controller_values,
                             **{k: v for k, v in optional.items() if v is not None})
@@ -179,7 +202,8 @@ def _closed_loop(args: argparse.Namespace, kind: BedKind) -> int:
     extras = dict(result.extras)
     summary = {"bed": kind.value, "controller": config.mode.value, "feedback": config.feedback.value,
                "seed": config.seed, "params": str(params), "load_torque_n_m": config.load_torque_n_m,
-               "end_mass_kg": config.end_mass_kg, **report_summary(result.report, extras),
+               "end_mass_kg": config.end_mass_kg, "coil_play_rad": config.coil_play_rad,
+               **report_summary(result.report, extras),
                **{k: v for k, v in extras.items() if k.startswith(_SUMMARY_EXTRAS)},
                "wall_time_s": result.wall_time_s, "bag": str(result.bag_dir or "")}
     if not args.json:
@@ -190,25 +214,33 @@ def _closed_loop(args: argparse.Namespace, kind: BedKind) -> int:
 
 def _calibrate(args: argparse.Namespace, kind: BedKind) -> int:
     sample_period_s = 0.05 if kind is BedKind.BELLOWS else 0.02
-    data = collect_sweep(kind, ProtocolKind.CALIBRATION, args.seed, sample_period_s, args.duration)
-    check = collect_sweep(kind, ProtocolKind.VERIFICATION, args.seed + 1, sample_period_s, args.duration)
-    summary = write_calibration(args.calibrate_to, kind, args.seed, data, check)
+    play = _coil_play(args)
+    data = collect_sweep(kind, ProtocolKind.CALIBRATION, args.seed, sample_period_s, args.duration, coil_play_rad=play)
+    check = collect_sweep(kind, ProtocolKind.VERIFICATION, args.seed + 1, sample_period_s, args.duration,
+                          coil_play_rad=play)
+    summary = write_calibration(args.calibrate_to, kind, args.seed, data, check, coil_play_rad=play)
     emit(summary, args.json, title=f"calibration of the {kind.value} bed")
     return 0
 
 
-def write_calibration(path: Path, kind: BedKind, seed: int, data: SweepData, check: SweepData) -> dict[str, Any]:
-    """Fit ``data``, verify on ``check``, write the params file; return the figures."""
+def write_calibration(path: Path, kind: BedKind, seed: int, data: SweepData, check: SweepData, *,
+                      coil_play_rad: float = 0.0) -> dict[str, Any]:
+    """Fit ``data``, verify on ``check``, write the params file; return the figures.
+
+    ``coil_play_rad``: the bellows coils' play both sweeps ran with (rad; noted in the file's header).
+    """
     calibration = calibrate(kind, data)
     scores = verify(calibration, check)
     nodes = loop_parameters(kind)
     for node, values in calibration_parameters(calibration).items():
         nodes[node] = nodes.get(node, {}) | values
     header = (f"softinduct simulate {kind.value} --calibrate-to (seed {seed}): fitted on the simulated "
-              f"calibration sweep, verified on the verification sweep (seed {seed + 1}).\n"
+              f"calibration sweep, verified on the verification sweep (seed {seed + 1})"
+              + (f", coil play {coil_play_rad:g} rad" if coil_play_rad else "") + ".\n"
               + "\n".join(f"verification {k}: {v:.6g}" for k, v in scores.items()) + "\n" + _GAINS_NOTE[kind])
     write_parameters(path, nodes, header)
-    return {"bed": kind.value, "params": str(path), "samples": int(data.time_s.size),
+    play = {"coil_play_rad": coil_play_rad} if kind is BedKind.BELLOWS else {}
+    return {"bed": kind.value, "params": str(path), "samples": int(data.time_s.size), **play,
             **{f"fit_{k}": v for k, v in (calibration.scores or {}).items()},
             **{f"verification_{k}": v for k, v in scores.items()},
             "fitted_pressure_per_angle_pa_per_rad": calibration.pressure_per_angle_pa_per_rad}

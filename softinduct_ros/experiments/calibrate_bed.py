@@ -152,13 +152,16 @@ class _SweepSampler:
 
 
 def collect_sweep(kind: BedKind, protocol: ProtocolKind, seed: int = 0, sample_period_s: float = 0.02,
-                  duration_s: float | None = None) -> SweepData:
+                  duration_s: float | None = None, *, coil_play_rad: float = 0.0) -> SweepData:
     """Run ``protocol`` on a fresh bed and sample it (see :class:`SweepData`).
+
+    ``coil_play_rad``: the bellows coils' play (:func:`~softinduct_ros.sim.runner.build_bed`).
 
     Raises:
         ExperimentError: the sweep gave fewer than 100 samples.
+        SimConfigError: ``coil_play_rad`` for another bed, or out of range.
     """
-    bed = build_bed(kind, seed)
+    bed = build_bed(kind, seed, coil_play_rad=coil_play_rad)
     schedule = schedule_for(kind, protocol, bed.max_pressure_pa)
     return collect_schedule(kind, bed, schedule, seed, sample_period_s, duration_s,
                             operator=operator_for(kind, protocol), label=f"{kind.value} {protocol.value}")

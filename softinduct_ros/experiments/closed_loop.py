@@ -89,6 +89,8 @@ class ExperimentConfig:
         step_duration_s: hold time of each step (10 s in the seed).
         load_torque_n_m: revolute load torque (0, +/-0.65 N m in the seed).
         end_mass_kg: bellows end mass (0 or 9 kg in §6.4.3; selects steps and ``k_d``).
+        coil_play_rad: bellows coils' play, a sensor hysteresis (rad; ``BellowsConfig.coil_play_rad``;
+            0: none). Calibrate on a bed with the same play.
         seed: noise seed of the bed and the LDC1614.
         settle_s: time at the zero reference before the protocol (not measured).
         vented_s: time before the controller starts, valves vented (not measured).
@@ -106,6 +108,7 @@ class ExperimentConfig:
     step_duration_s: float = PROTOCOL_STEP_DURATION_S
     load_torque_n_m: float = 0.0
     end_mass_kg: float = 0.0
+    coil_play_rad: float = 0.0
     seed: int = 0
     settle_s: float = 5.0
     vented_s: float = 0.0
@@ -131,6 +134,10 @@ class ExperimentConfig:
                                         "(seed: 0, +/-0.65)")
         if not 0.0 <= self.end_mass_kg <= 9.0:
             raise ExperimentConfigError(f"end_mass_kg = {self.end_mass_kg} must be in [0, 9] kg (seed: 0 or 9)")
+        if not 0.0 <= self.coil_play_rad <= 0.2:
+            raise ExperimentConfigError(f"coil_play_rad = {self.coil_play_rad} must be in [0, 0.2] rad (0: no play)")
+        if self.coil_play_rad and self.kind is not BedKind.BELLOWS:
+            raise ExperimentConfigError(f"coil_play_rad applies to the bellows bed, not {self.kind.value}")
 
     @property
     def kind(self) -> BedKind:
@@ -415,7 +422,7 @@ def _extras(config: ExperimentConfig, report: TrackingReport, series: _Series) -
 
 
 def _prepare_bed(config: ExperimentConfig) -> PlantModel:
-    bed = build_bed(config.kind, config.seed)
+    bed = build_bed(config.kind, config.seed, coil_play_rad=config.coil_play_rad)
     if config.kind is BedKind.REVOLUTE:
         bed.set_load(load_torque_n_m=config.load_torque_n_m)
     elif config.kind is BedKind.BELLOWS:

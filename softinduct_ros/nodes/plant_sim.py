@@ -88,6 +88,8 @@ PARAMETERS = (
                   min_value=-200.0, max_value=200.0),
     ParameterSpec("table_grid_points", int, 41, "bellows: inductance table points per axis", read_only=True,
                   min_value=8, max_value=101),
+    ParameterSpec("coil_play_rad", float, 0.0, "bellows: play between each half's bend and the bend its coils see "
+                  "(sensor hysteresis; 0: none)", "rad", read_only=True, min_value=0.0, max_value=0.2),
     *STAMP_PARAMETERS,
 )
 
@@ -117,7 +119,8 @@ def build_bed_from_parameters(params: dict) -> PlantModel:
         return ContinuumManipulator(config, seed=params["seed"])
     base = BellowsConfig()
     config = replace(base, end_mass_kg=params["end_mass_kg"], lateral_force_n=params["lateral_force_n"],
-                     table_grid_points=params["table_grid_points"], pneumatics=_pneumatics(base.pneumatics, params))
+                     table_grid_points=params["table_grid_points"], coil_play_rad=params["coil_play_rad"],
+                     pneumatics=_pneumatics(base.pneumatics, params))
     return BellowsJoint(config, seed=params["seed"])
 
 
@@ -262,8 +265,13 @@ class PlantSimNode(SoftinductNode):
         stats.update(steps=0, ticks=0, late_ticks=0, dropped_s=0.0, bad_commands=0)
 
     def close(self) -> None:
-        """Stop integrating (nothing to put in a safe state: the plant is simulated)."""
-        self._integration.stop()
+        """Stop integrating (nothing to put in a safe state: the plant is simulated).
+
+        Also safe on a node whose construction failed (e.g. a parameter out of range).
+        """
+        integration = getattr(self, "_integration", None)
+        if integration is not None:
+            integration.stop()
 
     def destroy_node(self) -> None:
         """Stop integrating first, also when :meth:`close` was not called."""

@@ -24,7 +24,9 @@ truth is exact: the distal plate pose is the 3D composition ``g(u_b, v_b, h/2) g
 (Eq 6.2, :func:`softinduct_ros.models.bellows.section_transform`), read by an IMU-like sensor (the
 orientation as one constant-curvature rotation vector, §6.4.1) and a motion-capture-like one
 (plate position, §6.4.2). Coil inductances of L_1a, L_2a, L_3b, L_4b come from the bellows model's
-precomputed :class:`~softinduct_ros.models.bellows.JointInductanceTable`.
+precomputed :class:`~softinduct_ros.models.bellows.JointInductanceTable`, at the true bends or,
+with ``coil_play_rad > 0``, at the bends the coils see through a play operator
+(:func:`~softinduct_ros.sim.hysteresis.vector_play`, an optional non-ideality no calibration removes).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from softinduct_ros.models.bellows import (
 from softinduct_ros.sim.bed import PneumaticBed
 from softinduct_ros.sim.checks import require_in_range, require_non_negative, require_positive
 from softinduct_ros.sim.friction import play_friction_scalar
+from softinduct_ros.sim.hysteresis import vector_play
 from softinduct_ros.sim.instruments import InstrumentConfig, SampledInstrument
 from softinduct_ros.sim.plant import Observation, SimStatus
 from softinduct_ros.sim.pneumatics import PneumaticConfig
@@ -53,6 +56,7 @@ __all__ = [
     "SEED_BELLOWS_BASE_PRESSURE_PA",
     "SEED_BELLOWS_MAX_PRESSURE_PA",
     "SEED_BELLOWS_PNEUMATICS",
+    "SEED_COIL_PLAY_RAD",
     "SEED_IMU",
     "SEED_MOTION_CAPTURE",
     "BellowsConfig",
@@ -70,6 +74,11 @@ SEED_ARM_MASSES_KG: tuple[float, ...] = (0.0, 2.3, 4.5, 6.8, 9.0)
 #: 0.2 mm noise assumed (§6.4.2).
 SEED_IMU = InstrumentConfig(rate_hz=100.0, noise_rms=math.radians(0.05))
 SEED_MOTION_CAPTURE = InstrumentConfig(rate_hz=120.0, noise_rms=0.2e-3)
+#: Coil play (``BellowsConfig.coil_play_rad``) at which ``softinduct simulate bellows --calibrate-to``
+#: verifies at the seed's Table 6.3 orientation error, 1.11 deg (measured: 1.105 deg at 0.0097 rad;
+#: the error grows ~linearly, 0.57 deg at 0.005, 2.27 at 0.02). Chosen from that calibration
+#: figure alone, not from the closed loop; not the default (the default coils are ideal).
+SEED_COIL_PLAY_RAD: float = 0.0097
 #: Electronic regulators (Enfield TR, §6.2): 0.41 MPa limit; larger valves for the bellows.
 SEED_BELLOWS_PNEUMATICS = PneumaticConfig(
     max_pressure_pa=SEED_BELLOWS_MAX_PRESSURE_PA, relief_pressure_pa=SEED_BELLOWS_MAX_PRESSURE_PA + 10e3,
@@ -161,6 +170,11 @@ class BellowsConfig:
         friction_limit_n_m: sliding limit of the play friction per half and plane.
         friction_stiffness_n_m_per_rad: its pre-sliding stiffness.
         table_grid_points: grid of the inductance table per axis (the bellows model's default 41).
+        coil_play_rad: sensor hysteresis, in [0, 0.2] rad: each half's coils see a rotation vector
+            ``(u, v)`` that follows the true one through a 2-D play of this radius (it stays put
+            while within the radius, else is dragged along at the radius; a reversal lags by twice
+            it), modelling windings that lag and slip on the convolutions. Only the inductances
+            see it; 0 (default): the coils see the true bends.
         imu: IMU sampling and noise (rad).
         motion_capture: motion-capture sampling and noise (m).
         pneumatics: regulators (0.41 MPa limit, §6.2).
@@ -182,6 +196,7 @@ class BellowsConfig:
     friction_limit_n_m: float = 0.3
     friction_stiffness_n_m_per_rad: float = 300.0
     table_grid_points: int = 41
+    coil_play_rad: float = 0.0
     imu: InstrumentConfig = SEED_IMU
     motion_capture: InstrumentConfig = SEED_MOTION_CAPTURE
     pneumatics: PneumaticConfig = SEED_BELLOWS_PNEUMATICS
@@ -200,6 +215,7 @@ class BellowsConfig:
         require_in_range(owner, "lateral_force_n", self.lateral_force_n, -200.0, 200.0)
         require_in_range(owner, "stiffness_pressure_gain_per_pa", self.stiffness_pressure_gain_per_pa, 0.0, 1e-4)
         require_in_range(owner, "table_grid_points", self.table_grid_points, 8, 101)
+        require_in_range(owner, "coil_play_rad", self.coil_play_rad, 0.0, 0.2)
         require_in_range(owner, "integration_step_s", self.integration_step_s, 1e-5, 2e-3)
 
     @property
@@ -212,7 +228,8 @@ class BellowsJoint(PneumaticBed):
     """The bellows test bed; ``step(valve_command_pa (4,), dt_s) -> Observation``.
 
     Actuators ``bellows_1..4``; channel ``i`` is the coil circuit on bellows ``i`` (L_1a, L_2a,
-    L_3b, L_4b) and its actuator length the sensed half's centre-line (Eq 6.3). Truth names:
+    L_3b, L_4b), read at :attr:`coil_pose`, and its actuator length the sensed half's true
+    centre-line (Eq 6.3). Truth names:
     ``u_a, v_a, u_b, v_b`` (rad, true), ``u_imu, v_imu`` (rad, IMU), ``x_mocap, y_mocap,
     z_mocap`` (m, distal plate in the base frame).
 
@@ -234,6 +251,7 @@ class BellowsJoint(PneumaticBed):
         self._half_m = config.geometry.cable_length_m / 2.0
         self._reference_stiffness_n_m_per_rad = config.reference_stiffness_n_m_per_rad
         self._limit_rad = min(t.half_range_rad for t in self.inductance_table.tables.values()) - 0.02
+        self._coil_play_rad = config.coil_play_rad
         self._imu = SampledInstrument(config.imu, 2)
         self._mocap = SampledInstrument(config.motion_capture, 3)
         self.end_mass_kg, self.lateral_force_n = config.end_mass_kg, config.lateral_force_n
@@ -248,8 +266,12 @@ class BellowsJoint(PneumaticBed):
         return self._inductance_range_h
 
     def reset(self) -> None:
-        """Vented bellows, straight joint, time 0. ``theta[plane, half]``: plane 0 = v, 1 = u; half 0 = b."""
+        """Vented bellows, straight joint (the coils see it straight), time 0.
+
+        ``theta[plane, half]``: plane 0 = v, 1 = u; half 0 = b.
+        """
         self._theta = [[0.0, 0.0], [0.0, 0.0]]
+        self._coil_pose = [0.0, 0.0, 0.0, 0.0]
         self._rate = [[0.0, 0.0], [0.0, 0.0]]
         self._friction = [[0.0, 0.0], [0.0, 0.0]]
         self._reset_pneumatics()
@@ -284,6 +306,14 @@ class BellowsJoint(PneumaticBed):
     def pose(self) -> tuple[float, float, float, float]:
         """``(u_a, v_a, u_b, v_b)`` (rad)."""
         (v_b, v_a), (u_b, u_a) = self._theta
+        return u_a, v_a, u_b, v_b
+
+    @property
+    def coil_pose(self) -> tuple[float, float, float, float]:
+        """``(u_a, v_a, u_b, v_b)`` (rad) the coils see: :attr:`pose` through the play ``coil_play_rad``."""
+        if self._coil_play_rad == 0.0:
+            return self.pose
+        u_a, v_a, u_b, v_b = self._coil_pose
         return u_a, v_a, u_b, v_b
 
     def _plane_load(self, plane: int, theta_b: float, theta_a: float) -> tuple[float, ...]:
@@ -329,6 +359,15 @@ class BellowsJoint(PneumaticBed):
             stiffness = self._reference_stiffness_n_m_per_rad * max(
                 1.0 + cfg.stiffness_pressure_gain_per_pa * (commons[plane] - cfg.base_pressure_pa), 0.2)
             self._advance_plane(plane, drives[plane], stiffness, h_s)
+        if self._coil_play_rad > 0.0:
+            self._drag_coils()
+
+    def _drag_coils(self) -> None:
+        """Move each half's seen rotation vector through the play (:func:`vector_play`)."""
+        (v_b, v_a), (u_b, u_a) = self._theta
+        seen, radius = self._coil_pose, self._coil_play_rad
+        seen[0], seen[1] = vector_play(seen[0], seen[1], u_a, v_a, radius)
+        seen[2], seen[3] = vector_play(seen[2], seen[3], u_b, v_b, radius)
 
     def _advance_plane(self, plane: int, drive_n_m: float, stiffness_n_m_per_rad: float, h_s: float) -> None:
         """Semi-implicit Euler of one bending plane's two halves (b, a): moments, mass matrix, friction."""
@@ -360,8 +399,8 @@ class BellowsJoint(PneumaticBed):
         return g[0] @ g[1]
 
     def _observation(self, status: SimStatus) -> Observation:
+        inductance = self.inductance_table.inductances(*self.coil_pose)
         u_a, v_a, u_b, v_b = self.pose
-        inductance = self.inductance_table.inductances(u_a, v_a, u_b, v_b)
         if not np.all(np.isfinite(inductance)):
             status |= SimStatus.OUT_OF_TABLE
         imu = self._imu.update(

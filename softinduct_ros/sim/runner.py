@@ -23,7 +23,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from softinduct_ros.sim.bellows_joint import BellowsJoint
+from softinduct_ros.sim.bellows_joint import BellowsConfig, BellowsJoint
 from softinduct_ros.sim.checks import require_positive
 from softinduct_ros.sim.continuum import ContinuumManipulator
 from softinduct_ros.sim.errors import SimConfigError, SimError
@@ -39,10 +39,22 @@ Controller = Callable[[Observation], ArrayLike]
 """Closed-loop hook: observation -> valve command (gauge Pa, one per actuator)."""
 
 
-def build_bed(kind: BedKind, seed: int | None = 0) -> PlantModel:
-    """A bed with the seed's default configuration."""
-    factories = {BedKind.REVOLUTE: RevoluteJoint, BedKind.CONTINUUM: ContinuumManipulator,
-                 BedKind.BELLOWS: BellowsJoint}
+def build_bed(kind: BedKind, seed: int | None = 0, *, coil_play_rad: float = 0.0) -> PlantModel:
+    """A bed with the seed's default configuration.
+
+    Args:
+        kind: the bed.
+        seed: its noise seed.
+        coil_play_rad: bellows only: :attr:`BellowsConfig.coil_play_rad` (sensor hysteresis, rad).
+
+    Raises:
+        SimConfigError: ``coil_play_rad`` for another bed, or out of range.
+    """
+    if kind is BedKind.BELLOWS:
+        return BellowsJoint(BellowsConfig(coil_play_rad=coil_play_rad), seed=seed)
+    if coil_play_rad != 0.0:
+        raise SimConfigError(f"coil_play_rad applies to the bellows bed, not {kind.value}")
+    factories = {BedKind.REVOLUTE: RevoluteJoint, BedKind.CONTINUUM: ContinuumManipulator}
     return factories[kind](seed=seed)
 
 

@@ -50,6 +50,9 @@ def test_a_recorded_run_reports_the_same_numbers(tmp_path: Path, capsys: pytest.
     (["revolute", "--protocol", "calibration", "--steps", "2"],
      "--protocol run a scripted valve sequence and --steps the closed loop"),
     (["bellows", "--duration", "1", "--mass", "9"], "--duration run a scripted valve sequence and --mass"),
+    (["revolute", "--coil-play-rad", "0.01"], "--coil-play-rad applies to the bellows bed, not revolute"),
+    (["continuum", "--calibrate-to", "x.yaml", "--coil-play-rad", "0.01"], "--coil-play-rad applies to the bellows"),
+    (["bellows", "--coil-play-rad", "-0.01"], "--coil-play-rad -0.01 must be in [0, 0.2] rad"),
 ])
 def test_invalid_closed_loop_options_are_refused(argv: list[str], match: str,
                                                  capsys: pytest.CaptureFixture[str]) -> None:

@@ -31,6 +31,7 @@ from softinduct_ros.experiments.closed_loop import (
 )
 from softinduct_ros.experiments.errors import ExperimentConfigError
 from softinduct_ros.experiments.metrics import tracking_report
+from softinduct_ros.sim.bellows_joint import SEED_COIL_PLAY_RAD
 from softinduct_ros.sim.protocols import BedKind
 
 REVOLUTE_SIM = default_params_file(BedKind.REVOLUTE).parents[1] / "revolute_sim.yaml"
@@ -43,8 +44,9 @@ def _calibration(kind: BedKind) -> BedCalibration:
 
 @cache
 def _trial(mode: ControllerMode, feedback: FeedbackKind = FeedbackKind.ESTIMATE, steps: int = 2,
-           step_duration_s: float = 4.0) -> ExperimentResult:
-    config = ExperimentConfig(mode, feedback, steps=steps, step_duration_s=step_duration_s, settle_s=3.0)
+           step_duration_s: float = 4.0, coil_play_rad: float = 0.0) -> ExperimentResult:
+    config = ExperimentConfig(mode, feedback, steps=steps, step_duration_s=step_duration_s, settle_s=3.0,
+                              coil_play_rad=coil_play_rad)
     return run_experiment(config, _calibration(bed_of(mode)))
 
 
@@ -106,6 +108,22 @@ def test_bellows_loop_tracks_the_orientation_steps() -> None:
     assert result.extras["max_valve_pressure_pa"] <= 0.41e6
 
 
+@pytest.mark.parametrize("coil_play_rad", [0.0, SEED_COIL_PLAY_RAD], ids=["ideal_coils", "seed_coil_error"])
+def test_imu_feedback_is_better_only_when_the_coils_carry_the_seeds_calibration_error(coil_play_rad: float) -> None:
+    """Table 6.5's comparison on three of its 10 s steps at 0 kg (default calibration, fitted without play).
+
+    With ideal coils the estimate is as good as the IMU; with the play that reproduces Table 6.3's
+    1.11 deg the IMU loop is ahead, and the inductance loop stays within the seed's 2.98 deg.
+    """
+    estimate, imu = (_trial(ControllerMode.BELLOWS_RATE, feedback, steps=3, step_duration_s=10.0,
+                            coil_play_rad=coil_play_rad) for feedback in (FeedbackKind.ESTIMATE, FeedbackKind.GROUND_TRUTH))
+    gap_deg = _steady_deg(estimate) - _steady_deg(imu)
+    if coil_play_rad:
+        assert 0.3 < gap_deg and _steady_deg(estimate) < 2.98
+    else:
+        assert abs(gap_deg) < 0.05
+
+
 @pytest.mark.parametrize("kind", list(BedKind))
 def test_reference_is_named_after_the_measured_truth_and_truncated(kind: BedKind) -> None:
     mode = {BedKind.REVOLUTE: ControllerMode.REVOLUTE_PID, BedKind.CONTINUUM: ControllerMode.CONTINUUM_RATE,
@@ -126,6 +144,8 @@ def test_the_default_protocol_is_the_seeds() -> None:
     ({"steps": 0}, "steps = 0"), ({"end_mass_kg": 12.0}, "end_mass_kg"), ({"step_duration_s": 0.001}, "step_duration_s"),
     ({"load_torque_n_m": math.nan}, "load_torque_n_m"), ({"vented_s": -1.0}, "vented_s = -1.0 must be in"),
     ({"control_period_s": -0.004}, "control_period_s = -0.004 must be in"),
+    ({"coil_play_rad": -0.01}, r"coil_play_rad = -0.01 must be in \[0, 0.2\] rad"),
+    ({"coil_play_rad": 0.01}, "coil_play_rad applies to the bellows bed, not revolute"),
 ])
 def test_invalid_trial_options_are_refused(change: dict[str, float], match: str) -> None:
     with pytest.raises(ExperimentConfigError, match=match):

@@ -7,6 +7,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.context import Context
@@ -16,7 +17,9 @@ from rclpy.qos import qos_profile_sensor_data
 from ros_testing import PYTHON, ProcessGroup, wait_for
 
 from softinduct_msgs.msg import PressureArray
-from softinduct_ros.nodes.plant_sim import PlantSimNode
+from softinduct_ros.errors import ConfigurationError
+from softinduct_ros.nodes.plant_sim import PARAMETERS, PlantSimNode, build_bed_from_parameters
+from softinduct_ros.sim.bellows_joint import BellowsJoint
 
 LISTENER = '''
 import json, sys, time
@@ -103,3 +106,16 @@ def test_stale_valve_commands_are_not_applied_and_warned(ros_context: Context) -
         probe.destroy_node()
     assert stamps and "stale" in stamps[0].message
     assert pressures and max(max(p) for p in pressures) < 0.05e6  # transducer noise around 0 Pa only
+
+
+def test_a_negative_coil_play_is_refused_at_start(ros_context: Context) -> None:
+    with pytest.raises(ConfigurationError, match="coil_play_rad.*out of range Min: 0.0.*-0.01"):
+        PlantSimNode(context=ros_context, parameter_overrides=[
+            Parameter("model", value="bellows"), Parameter("coil_play_rad", value=-0.01)])
+
+
+def test_coil_play_reaches_the_bellows_bed() -> None:
+    params = {spec.name: spec.default for spec in PARAMETERS} | {
+        "model": "bellows", "table_grid_points": 16, "coil_play_rad": 0.02}
+    bed = build_bed_from_parameters(params)
+    assert isinstance(bed, BellowsJoint) and bed.config.coil_play_rad == 0.02
