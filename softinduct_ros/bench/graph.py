@@ -79,6 +79,13 @@ CHAIN: tuple[tuple[str, str, bool], ...] = (
     ("/valve_command", "softinduct_msgs/msg/PressureArray", False),
 )
 _E2E_HOPS = len(CHAIN)
+#: Every data topic of the graph (the chain's, the plant's, the reference's, the estimator's
+#: joint states): the window opens only once the recorder has subscribed to all of them. Seen
+#: before: the plant, at normal priority beside a SCHED_FIFO chain, was discovered 2 s late,
+#: inside the window, and just before the recorder logged its new subscriptions every topic (the
+#: first hop too) reached it 0.33 s late while the reader's sequence had no gap.
+GRAPH_TOPICS = (*(name for name, _, _ in CHAIN), "/joint_states", "/joint_reference", "/pressures",
+                "/sim/coil_inductance", "/sim/ground_truth", "/sim/actuator_lengths")
 _CDR_STAMP = struct.Struct("<iI")  # header.stamp after the 4-byte CDR encapsulation header  # reader -> ... -> pneumatics -> probe
 
 
@@ -257,10 +264,12 @@ class _Processes:
         return codes
 
 
-def _wait_for_text(procs: _Processes, label: str, text: str, timeout_s: float) -> bool:
+def _wait_for_text(procs: _Processes, label: str, texts: Sequence[str], timeout_s: float) -> bool:
+    """Wait until the log of ``label`` holds every one of ``texts`` (False: timeout or a process ended)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        if text in procs.log(label):
+        log = procs.log(label)
+        if all(text in log for text in texts):
             return True
         if any(p.poll() is not None for p in procs.procs.values()):
             return False
@@ -292,8 +301,9 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
     """Run ``config`` and return its figures (see :func:`chain_figures`) plus CPU and exit codes.
 
     Raises:
-        RuntimeError: the graph produced no ``/valve_command`` within ``startup_timeout_s``
-            (the message names the log folder).
+        RuntimeError: within ``startup_timeout_s`` the graph produced no ``/valve_command`` or the
+            recorder did not subscribe to every one of :data:`GRAPH_TOPICS` (the message names the
+            log folder).
     """
     if config.observer is Observer.RECORDER and not config.recorder:
         raise ValueError(f"graph {config.name}: the recorder observes the chain; run it (recorder=True) or use the probe")
@@ -311,11 +321,12 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
     for label, group in zip(labels, groups, strict=True):
         procs.start(label, _command(group, config, params))
     recorder_label = next((label for label, group in zip(labels, groups, strict=True) if "recorder" in group), "")
-    watched, ready = ("probe", "first /valve_command") if probe else (recorder_label, "recording /valve_command")
+    watched, ready = (("probe", ["first /valve_command"]) if probe
+                      else (recorder_label, [f"recording {topic} (" for topic in GRAPH_TOPICS]))
     try:
         if not _wait_for_text(procs, watched, ready, startup_timeout_s):
-            raise RuntimeError(f"graph {config.name}: no /valve_command within {startup_timeout_s} s "
-                               f"(logs in {workdir})")
+            raise RuntimeError(f"graph {config.name}: no /valve_command or not every topic recorded within "
+                               f"{startup_timeout_s} s (logs in {workdir})")
         time.sleep(config.warmup_s)
         measured = measure_processes(procs, config.duration_s)
         time.sleep(0.3)  # let the window's last messages arrive
@@ -448,7 +459,7 @@ def run_reader(n_channels: int, rate_hz: float, duration_s: float, workdir: Path
     procs.start("reader", [sys.executable, "-m", "softinduct_ros.nodes.ldc1614_reader", "--ros-args",
                            "--params-file", str(CONFIG_DIR / "ldc1614_reader.yaml"), "--params-file", str(params)])
     try:
-        if not _wait_for_text(procs, "probe", f"first {topic[0]}", startup_timeout_s):
+        if not _wait_for_text(procs, "probe", [f"first {topic[0]}"], startup_timeout_s):
             raise RuntimeError(f"reader with {n_channels} channel(s): no scan within {startup_timeout_s} s "
                                f"(logs in {workdir})")
         time.sleep(1.0)
