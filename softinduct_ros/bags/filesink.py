@@ -30,8 +30,7 @@ def write_error(path: Path, err: OSError, action: str) -> BagWriteError:
 class FileSink:
     """Unbuffered, create-only output file that counts its bytes and fsyncs on demand.
 
-    It has the ``write``/``tell``/``flush`` methods :class:`mcap.writer.Writer` uses; every
-    :class:`OSError` becomes a :class:`BagWriteError` naming the file and the errno.
+    Every :class:`OSError` becomes a :class:`BagWriteError` naming the file and the errno.
     """
 
     def __init__(self, path: Path) -> None:
@@ -56,9 +55,6 @@ class FileSink:
     def tell(self) -> int:
         """Return the number of bytes written (the file offset)."""
         return self.size_bytes
-
-    def flush(self) -> None:
-        """Nothing is buffered in user space."""
 
     def fsync(self) -> None:
         """Force the written bytes to the storage device."""

@@ -38,7 +38,7 @@ _MAX_TIME_NS = (1 << 64) - 1
 #: A message record's opcode, record length, channel id, sequence, log and publish time.
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 _MESSAGE_FIELDS_BYTES = _MESSAGE_HEAD.size - 9
-#: Chunks handed to the writer thread and not yet written before ``write`` waits (memory bound).
+#: Chunk writes and fsyncs queued on the writer thread before the caller waits (bounds the memory).
 _MAX_PENDING_CHUNKS = 4
 
 

@@ -9,10 +9,10 @@ Layout, as ``ros2 bag record -s mcap`` writes it::
 Crash safety: the open chunk is closed, written and fsynced at least every ``flush_interval_s``
 (on :meth:`BagWriter.write` when due, and whenever the owner calls :meth:`BagWriter.flush`, e.g.
 from a timer), so a SIGKILL loses at most that much data (plus the few ms the file's writer
-thread needs to compress and write it: :mod:`softinduct_ros.bags.mcapfile`). The index and summary are written at
-:meth:`BagWriter.split` / :meth:`BagWriter.close`; a killed writer leaves complete chunks without
-index, which :func:`softinduct_ros.bags.recover.recover_bag` turns back into an indexed bag.
-(rosbags' own Writer keeps every chunk's index in memory until close, and the rosbag2 C++ writer
+thread needs to compress and write it: :mod:`softinduct_ros.bags.mcapfile`). The index and
+summary are written at :meth:`BagWriter.split` / :meth:`BagWriter.close`; a killed writer leaves
+complete chunks without index, which :func:`softinduct_ros.bags.recover.recover_bag` turns back
+into an indexed bag. (rosbags' own Writer keeps every chunk's index in memory until close, and the rosbag2 C++ writer
 buffers whole chunks as well.)
 
 Split by size works at chunk granularity, as in rosbag2's MCAP plugin: a file is closed before the
