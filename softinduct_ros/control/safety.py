@@ -286,12 +286,12 @@ def check_setpoint(
         return None, SafetyEvent.REJECTED_SHAPE
     if command.shape != (config.n_actuators,):
         return None, SafetyEvent.REJECTED_SHAPE
-    if not np.all(np.isfinite(command)):
+    if not np.isfinite(command).all():  # array methods: the np.all/np.any/np.clip wrappers cost more here
         return None, SafetyEvent.REJECTED_NONFINITE
-    if np.any(command < 0.0):
+    if (command < 0.0).any():
         return None, SafetyEvent.REJECTED_NEGATIVE
     limits = np.asarray(config.max_pressure_pa)
-    if np.any(command > limits):
+    if (command > limits).any():
         if config.over_limit is OverLimitPolicy.REJECT:
             return None, SafetyEvent.REJECTED_OVER_LIMIT
         return np.minimum(command, limits), SafetyEvent.CLIPPED_OVER_LIMIT
@@ -309,8 +309,8 @@ def _safe_target(config: SafetyConfig, state: SafetyState) -> FloatArray:
 def _slew(config: SafetyConfig, previous: FloatArray, target: FloatArray, dt: float) -> FloatArray:
     up = config.rise_rate_pa_per_s * dt if dt > 0.0 else 0.0
     down = config.fall_rate_pa_per_s * dt if dt > 0.0 else 0.0
-    moved = previous + np.clip(target - previous, -down, up)
-    return np.clip(moved, 0.0, np.asarray(config.max_pressure_pa))
+    moved = previous + (target - previous).clip(-down, up)
+    return moved.clip(0.0, np.asarray(config.max_pressure_pa))
 
 
 def _hold_cycle(
@@ -386,7 +386,7 @@ def step(
     events += _transition_events(state.mode, mode)
     target = _target(config, accepted, mode, rejected)
     output = _slew(config, np.asarray(state.output_pa), target, dt)
-    if not np.array_equal(output, np.clip(target, 0.0, np.asarray(config.max_pressure_pa))):
+    if not np.array_equal(output, target.clip(0.0, np.asarray(config.max_pressure_pa))):
         events.append(SafetyEvent.SLEW_LIMITED)
     new_state = _counted(
         accepted, events, output_pa=tuple(float(v) for v in output), mode=mode, last_time_s=now_s

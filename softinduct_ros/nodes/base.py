@@ -61,6 +61,7 @@ class SoftinductNode(Node):
         **node_kwargs: Any,
     ) -> None:
         super().__init__(node_name, **node_kwargs)
+        self._clock_handle = self.get_clock().handle
         self._local_bus = bus_for(self.context)
         self._sampled_inputs: list[SampledInput] = []
         self.stop_request: StopRequest | None = None
@@ -134,10 +135,18 @@ class SoftinductNode(Node):
             return FreshnessConfig(max_age_s=0.0, max_future_s=0.0)
         return FreshnessConfig(self.params["max_stamp_age_s"], self.params["max_future_stamp_s"])
 
+    def clock_now_ns(self) -> int:
+        """The node clock's time, ns: ``get_clock().now().nanoseconds`` (the same rcl call, under the
+        clock's lock) without building an ``rclpy.time.Time``, which cost more than the call itself:
+        about 5 % of a composed graph's thread at 1 kHz (docs/performance.md, run Y)."""
+        handle = self._clock_handle
+        with handle:
+            return handle.get_now().nanoseconds
+
     def stamp_clock_ns(self) -> int:
         """The clock input stamps are judged against, ns: the node clock (ROS time, so ``/clock``
         under ``use_sim_time``). A node publishing its own simulated time overrides this."""
-        return self.get_clock().now().nanoseconds
+        return self.clock_now_ns()
 
     def admit_stamp(self, stamp: Time, what: str) -> bool:
         """True when ``stamp`` is fresh (see :mod:`softinduct_ros.control.freshness`); else the

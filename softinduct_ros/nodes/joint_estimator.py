@@ -161,14 +161,14 @@ class JointEstimatorNode(SoftinductNode):
 
     def _on_pressures(self, msg: PressureArray, delay_s: float = 0.0) -> None:
         values = self._pressure_inputs.pick(msg.names, msg.pressure_pa)
-        self._pressures = (self.get_clock().now().nanoseconds * 1e-9 - delay_s, values)  # arrival, node clock
+        self._pressures = (self.clock_now_ns() * 1e-9 - delay_s, values)  # arrival, node clock
 
     def _fresh_pressures(self) -> list[float]:
         self._pressure_sample.refresh()
         if self._pressures is None:
             return _NAN2
         received_s, values = self._pressures
-        age_s = self.get_clock().now().nanoseconds * 1e-9 - received_s
+        age_s = self.clock_now_ns() * 1e-9 - received_s
         return values if age_s <= self.params["pressure_timeout_s"] else _NAN2
 
     def _on_lengths(self, msg: ActuatorLengthArray) -> None:

@@ -19,8 +19,8 @@ between executor events (:mod:`softinduct_ros.nodes.periodic`), so an in-process
 from the scan to the valve command in the poll's call. The executor keeps the coil-inductance
 subscription, parameter services and diagnostics.
 
-Per-scan work is kept to what changes: the stamp is read from the clock's handle
-(the same rcl call as ``Clock.now()``, without building an ``rclpy.time.Time``), and one
+Per-scan work is kept to what changes: the stamp is read with ``clock_now_ns`` (the same rcl call
+as ``Clock.now()``, without building an ``rclpy.time.Time``), and one
 ``InductanceArray`` is new per scan (in the composed executable an in-process subscriber
 receives the message object itself, so a published message is never modified), with the
 channel names list shared.
@@ -170,10 +170,9 @@ class Ldc1614ReaderNode(SoftinductNode):
         bus = self._make_bus()
         self._reader = ResilientReader(Ldc1614(bus, self._config), retry_max_s=self.params["retry_max_s"])
         self._pub = self.create_publisher(InductanceArray, "inductance", qos_profile_sensor_data)
-        self._clock_handle = self.get_clock().handle
         self._sequence = 0
         self._published_in_window = 0
-        self._window_start_ns = self.get_clock().now().nanoseconds
+        self._window_start_ns = self.clock_now_ns()
         self._last_scan: Scan | None = None
         self.create_timer(self.params["diagnostics_period_s"], self._report)
         # POLLS_PER_SCAN polls per scan period, on the executor's thread in a composed process
@@ -216,8 +215,7 @@ class Ldc1614ReaderNode(SoftinductNode):
                 self._emulator.set_inductance(self._names.index(name), value)
 
     def _poll(self) -> None:
-        with self._clock_handle:
-            stamp_ns = self._clock_handle.get_now().nanoseconds
+        stamp_ns = self.clock_now_ns()
         scan = self._reader.poll(stamp_ns * 1e-9).scan
         if scan is None:
             return
@@ -241,7 +239,7 @@ class Ldc1614ReaderNode(SoftinductNode):
         return msg
 
     def _report(self) -> None:
-        now_ns = self.get_clock().now().nanoseconds
+        now_ns = self.clock_now_ns()
         window_s = max(1e-9, (now_ns - self._window_start_ns) * 1e-9)
         rate_hz = self._published_in_window / window_s
         self._published_in_window, self._window_start_ns = 0, now_ns

@@ -146,7 +146,6 @@ class PlantSimNode(SoftinductNode):
             "lengths": self.create_publisher(ActuatorLengthArray, "/sim/actuator_lengths", qos_profile_sensor_data),
         }
         self._clock_pub = self.create_publisher(Clock, "/clock", 10) if self.params["publish_clock"] else None
-        self._clock_handle = self.get_clock().handle
         self._constants = self._constant_fields()
         self.create_subscription(PressureArray, "/valve_command", self._on_command, qos_profile_sensor_data)
         self._wall_start_s = time.monotonic()
@@ -224,8 +223,7 @@ class PlantSimNode(SoftinductNode):
     def _stamp(self, sim_time_s: float) -> Time:
         """The header stamp: simulated time with ``/clock``, else the node clock."""
         if self._clock_pub is None:
-            with self._clock_handle:
-                nanoseconds = self._clock_handle.get_now().nanoseconds
+            nanoseconds = self.clock_now_ns()
         else:
             nanoseconds = round(sim_time_s * 1e9)
         sec, nanosec = divmod(nanoseconds, 10**9)
