@@ -4,10 +4,19 @@ Subscribes ``/pressure_setpoint`` (softinduct_msgs/PressureArray) and ``/estop``
 transient-local); every ``1 / rate_hz`` runs :class:`~softinduct_ros.control.safety.PressureSafety`
 (limits, slew, watchdog, e-stop latch, lifecycle) and writes the command to its outputs. With
 ``publish_on_setpoint`` each set-point runs a cycle at once, and that cycle takes the place of the
-next timer cycle: while set-points come at least at ``rate_hz`` the valves get one command per
-set-point (not one more per timer period), and without set-points (watchdog, safe state, e-stop)
-the timer writes at ``rate_hz``, the first at most ``2 / rate_hz`` after the last set-point. The
-outputs: the
+next periodic cycle: while set-points come at least at ``rate_hz`` the valves get one command per
+set-point (not one more per period), and without set-points (watchdog, safe state, e-stop)
+the periodic cycle writes at ``rate_hz``, the first at most ``2 / rate_hz`` after the last set-point.
+
+The periodic cycle is not an executor timer but the node's periodic work
+(:mod:`softinduct_ros.nodes.periodic`): alone in its process it runs on a thread of its own, so the
+watchdog and the safe state do not wait behind a long callback of the executor; in the composed
+executable it runs on the spinning thread between executor events (an rclpy timer under the events
+executor costs ~0.1 ms of CPU per call on this VM, docs/performance.md: at 250 Hz mostly to skip a
+cycle a set-point had already run). Every use of the
+safety state holds one lock (the periodic thread, the set-point, e-stop and service callbacks).
+
+The outputs: the
 ``/valve_command`` topic always (what the simulated plant consumes), plus an MCP4728 DAC when
 ``backend = mcp4728``. With ``pressure_backend = ads1115`` it also publishes measured
 ``/pressures``.
@@ -32,6 +41,7 @@ to, and one WARN log line per timeout).
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Mapping
 from dataclasses import replace
@@ -105,7 +115,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     _p("over_limit", str, "reject", "set-points above the limit: reject the cycle or clip",
        choices=tuple(p.value for p in OverLimitPolicy)),
     _p("publish_on_setpoint", bool, False, "run a cycle and publish at once on each set-point (no sampling "
-       "delay of up to 1 / rate_hz); it stands in for the next timer cycle (docs/performance.md)"),
+       "delay of up to 1 / rate_hz); it stands in for the next periodic cycle (docs/performance.md)"),
     _p("autostart", bool, True, "activate at start (else wait for ~/activate)"),
     _p("diagnostics_period_s", float, 0.2, "period of /diagnostics", "s", min_value=0.01, max_value=10.0),
     _p("hardware_retry_s", float, 1.0, "wait before re-opening a failed device", "s",
@@ -208,11 +218,12 @@ class PneumaticsNode(SoftinductNode):
         self.create_service(Trigger, "~/activate", self._on_activate)
         self.create_service(Trigger, "~/deactivate", self._on_deactivate)
         self.create_service(Trigger, "~/reset_estop", self._on_reset_estop)
-        self._setpoint_cycle_ran = False  # a set-point's cycle ran since the last timer cycle
-        self.create_timer(1.0 / values["rate_hz"], self._on_timer)
+        self._setpoint_cycle_ran = False  # a set-point's cycle ran since the last periodic cycle
+        self._lock = threading.Lock()  # the safety state and the pending set-point
         self.create_timer(values["diagnostics_period_s"], self._publish_status)
         if values["autostart"]:
             self._safety.activate()
+        self._cycle = self.start_periodic_work("pneumatics-cycle", 1.0 / values["rate_hz"], self._on_period)
         self.get_logger().info(
             f"pneumatics: {len(self._names)} actuators {list(self._names)}, limits "
             f"{list(self._safety.config.max_pressure_pa)} Pa, backend {values['backend']}, "
@@ -259,42 +270,49 @@ class PneumaticsNode(SoftinductNode):
                 values = np.empty(0)  # rejected by the core as a shape error
             else:
                 values = values[[names.index(name) for name in self._names]]
-        self._pending, self._pending_stamp = values, msg.header.stamp
-        self._pending_arrival_s = time.monotonic()
-        if self._publish_on_setpoint:
-            self._tick()
-            self._setpoint_cycle_ran = True
+        with self._lock:
+            self._pending, self._pending_stamp = values, msg.header.stamp
+            self._pending_arrival_s = time.monotonic()
+            if self._publish_on_setpoint:
+                self._tick()
+                self._setpoint_cycle_ran = True
 
-    def _on_timer(self) -> None:
+    def _on_period(self) -> None:
         """The fixed-rate cycle; with ``publish_on_setpoint`` a set-point's cycle since the last
-        timer cycle stands in for it (no second command for the same set-point)."""
-        if self._setpoint_cycle_ran:
-            self._setpoint_cycle_ran = False
-            return
-        self._tick()
+        periodic cycle stands in for it (no second command for the same set-point)."""
+        with self._lock:
+            if self._setpoint_cycle_ran:
+                self._setpoint_cycle_ran = False
+                return
+            self._tick()
 
     def _on_estop(self, msg: Bool) -> None:
-        self._safety.set_estop(bool(msg.data))
+        with self._lock:
+            self._safety.set_estop(bool(msg.data))
         if msg.data:
             self.get_logger().warning("e-stop engaged: venting; latched until ~/reset_estop")
 
     def _on_activate(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self._safety.activate()
+        with self._lock:
+            self._safety.activate()
         response.success, response.message = True, "active: waiting for a valid set-point"
         return response
 
     def _on_deactivate(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self._safety.deactivate()
+        with self._lock:
+            self._safety.deactivate()
         response.success, response.message = True, "inactive: venting"
         return response
 
     def _on_reset_estop(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        response.success = self._safety.reset_estop()
+        with self._lock:
+            response.success = self._safety.reset_estop()
         response.message = ("e-stop reset: waiting for a fresh set-point" if response.success
                             else "refused: /estop is still engaged; release it first")
         return response
 
     def _tick(self) -> None:
+        """One safety cycle and its write (the caller holds the lock)."""
         setpoint, stamp = self._pending, self._pending_stamp
         self._pending = None
         output, events = self._safety.step(time.monotonic(), setpoint)
@@ -344,7 +362,8 @@ class PneumaticsNode(SoftinductNode):
     # --- diagnostics -------------------------------------------------------------------------
 
     def _safety_status(self) -> Any:
-        summary = self._safety.summary(time.monotonic())
+        with self._lock:
+            summary = self._safety.summary(time.monotonic())
         rejections = sum(summary.counts[e.value] for e in _REJECTIONS)
         new_rejections, self._reported_rejections = rejections - self._reported_rejections, rejections
         if summary.estop_latched:
@@ -380,10 +399,12 @@ class PneumaticsNode(SoftinductNode):
         self.publish_diagnostics(statuses)
 
     def close(self) -> None:
-        """Vent at once (0 Pa on every output, no slew) and release the hardware."""
-        self._safety.deactivate()
-        self._command_stamp = None
-        self._write(np.zeros(len(self._names)))
+        """Stop the periodic cycle, vent at once (0 Pa on every output, no slew) and release the hardware."""
+        self._cycle.stop()
+        with self._lock:
+            self._safety.deactivate()
+            self._command_stamp = None
+            self._write(np.zeros(len(self._names)))
         for link in (self._dac, self._adc):
             if link is not None:
                 link.close()

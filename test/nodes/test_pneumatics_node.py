@@ -55,7 +55,7 @@ def _watchdog(processes: ProcessGroup) -> tuple[dict, float]:
 
 
 def test_watchdog_holds_the_command_then_reaches_the_safe_state(processes: ProcessGroup) -> None:
-    # Loose bounds: a loaded machine delays timers; the 20 ms bound is the timing test below.
+    # Loose bounds: a loaded machine delays the cycle; the 20 ms bound is the timing test below.
     result, at_source_s = _watchdog(processes)
     assert 0.5 <= at_source_s <= 0.75, result
     assert 0.45 <= result["delay_s"] <= 0.8, result
@@ -80,14 +80,14 @@ def test_estop_latches_until_reset_and_lifecycle_vents(processes: ProcessGroup) 
     assert int(result["safety"]["count_estop_reset_refused"]) == 1
 
 
-def test_a_setpoint_cycle_takes_the_place_of_the_next_timer_cycle(processes: ProcessGroup) -> None:
-    # set-points at 100 Hz, timer at 50 Hz: one command per set-point, not one more per timer period
+def test_a_setpoint_cycle_takes_the_place_of_the_next_periodic_cycle(processes: ProcessGroup) -> None:
+    # set-points at 100 Hz, cycle at 50 Hz: one command per set-point, not one more per period
     start_node(processes, "-p", "publish_on_setpoint:=true", "-p", "rate_hz:=50.0")
     result = run_probe(processes, "on_setpoint")
     print(f"on_setpoint: {result}")
     assert result["reached"], result
-    assert 0.8 * result["sent"] <= result["written"] <= 1.1 * result["sent"] + 3, result  # the timer adds ~50 %
-    assert result["written_after"] >= 20, result  # without set-points the timer writes at rate_hz
+    assert 0.8 * result["sent"] <= result["written"] <= 1.1 * result["sent"] + 3, result  # the periodic cycle would add ~50 %
+    assert result["written_after"] >= 20, result  # without set-points the cycle writes at rate_hz
     assert result["first_after_s"] <= 0.2, result
 
 
