@@ -6,13 +6,15 @@ Pure (no rclpy): versions are read from the installed distributions' metadata.
 from __future__ import annotations
 
 import importlib.metadata
+import math
 import os
 import platform
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["cpu_seconds", "describe_machine", "load_average", "machine_busy_seconds"]
+__all__ = ["cpu_seconds", "describe_machine", "host_speed", "load_average", "machine_busy_seconds"]
 
 _DISTRIBUTIONS = ("ros-rclpy", "ros-rmw", "ros-rmw-fastrtps-cpp", "rosbags", "mcap", "numpy")
 _CLOCK_TICKS_PER_S = os.sysconf("SC_CLK_TCK")
@@ -41,6 +43,35 @@ def describe_machine() -> dict[str, Any]:
         "versions": {name: _version(name) for name in _DISTRIBUTIONS},
         "load_average": list(load_average()),
     }
+
+
+def _python_workload(iterations: int) -> float:
+    """Dict lookups, float arithmetic and a call per iteration: the kind of work a node's callback does."""
+    values, total = {"gain": 1.5, "offset": 2.0}, 0.0
+    for i in range(iterations):
+        total += math.sqrt(values["gain"] * i + values["offset"])
+    return total
+
+
+def host_speed(repeats: int = 5, iterations: int = 20_000, wakeups: int = 100) -> dict[str, float]:
+    """How fast this host runs our kind of work right now (about 0.3 s): the same figures move 2-3x
+    within an hour on the benchmark VM (docs/performance.md), so each graph run records them.
+
+    ``python_us_per_1000``: a fixed pure-Python workload, best of ``repeats`` (us per 1000
+    iterations); ``wakeup_cpu_us``: the process CPU time one 1 ms sleep and wake-up costs, median
+    of ``wakeups`` (what a node pays per message it waits for). Larger is slower for both."""
+    best_s = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        _python_workload(iterations)
+        best_s = min(best_s, time.perf_counter() - start)
+    costs = []
+    for _ in range(wakeups):
+        start = time.process_time()
+        time.sleep(0.001)
+        costs.append(time.process_time() - start)
+    costs.sort()
+    return {"python_us_per_1000": 1e9 * best_s / iterations, "wakeup_cpu_us": 1e6 * costs[len(costs) // 2]}
 
 
 def cpu_seconds(pid: int) -> float:

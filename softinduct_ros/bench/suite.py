@@ -39,7 +39,7 @@ import yaml
 
 from softinduct_ros.bench import bag_writer, bellows, graph, ldc1614, pipeline, reprocess, sim
 from softinduct_ros.bench.graph import Deployment, GraphConfig
-from softinduct_ros.bench.machine import describe_machine, load_average
+from softinduct_ros.bench.machine import describe_machine, host_speed, load_average
 from softinduct_ros.errors import ConfigurationError
 
 __all__ = ["QUICK_GRAPH_KEYS", "REQUIRED_KEYS", "SECTIONS", "SUSTAINED_FRACTION", "SuiteOptions", "bag_summary", "best_run", "figure",
@@ -180,6 +180,16 @@ def _graph_figures(key: str, run: dict[str, Any]) -> list[dict[str, Any]]:
     return figures
 
 
+def _host_speed_figures(key: str, config: str, speed: dict[str, float],
+                        at_start: dict[str, float] | None) -> list[dict[str, Any]]:
+    """The host's speed just before a run (:func:`~softinduct_ros.bench.machine.host_speed`), against
+    its reading at the suite's start: a ratio above 1 says the host, not the code, got slower."""
+    names = {"python_us_per_1000": ("host Python workload", "us/1000"), "wakeup_cpu_us": ("host wake-up CPU", "us")}
+    return [figure(f"{key} {name}", speed[field], unit, f"{key}: {config}",
+                   at_start[field] if at_start else None, "at the suite's start")
+            for field, (name, unit) in names.items()]
+
+
 def _executor_figures(runs: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     base = runs.get("composed_single")
     figures = []
@@ -246,16 +256,20 @@ def _relay_floor_figures(options: SuiteOptions, configs: dict[str, GraphConfig],
     return figures
 
 
-def run_graph_section(options: SuiteOptions, workdir: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """Every graph configuration, then the per-process loops' relay-chain floor; returns the runs by
+def run_graph_section(
+    options: SuiteOptions, workdir: Path, host_speed_at_start: dict[str, float] | None = None
+) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Every graph configuration, each with the host's speed just before it (against
+    ``host_speed_at_start``), then the per-process loops' relay-chain floor; returns the runs by
     key and their figures."""
     runs: dict[str, dict[str, Any]] = {}
     figures: list[dict[str, Any]] = []
     configs = graph_configs(options)
     for key, config in configs.items():
         print(f"graph: {key} ({config.name}), load average {load_average()[0]:.2f}", flush=True)
-        runs[key] = graph.run_graph(config, workdir / key)
-        figures += _graph_figures(key, runs[key])
+        speed = host_speed()
+        runs[key] = graph.run_graph(config, workdir / key) | {"host_speed": speed}
+        figures += _graph_figures(key, runs[key]) + _host_speed_figures(key, config.name, speed, host_speed_at_start)
     figures += _relay_floor_figures(options, configs, runs, workdir)
     return runs, figures + _executor_figures(runs) + _pair_figures(runs)
 
@@ -472,12 +486,12 @@ def run_suite(options: SuiteOptions) -> dict[str, Any]:
     """Run the chosen sections; returns the JSON-ready result (headline keys, figures, details)."""
     workdir = options.workdir or Path("/tmp") / f"softinduct-bench-{time.strftime('%Y%m%d-%H%M%S')}"
     started = time.time()
-    machine = describe_machine()
+    machine = describe_machine() | {"host_speed": host_speed()}
     runs: dict[str, dict[str, Any]] = {}
     details: dict[str, Any] = {}
     figures: list[dict[str, Any]] = []
     if "graph" in options.sections:
-        runs, found = run_graph_section(options, workdir)
+        runs, found = run_graph_section(options, workdir, machine["host_speed"])
         figures += found
     if "reader" in options.sections:
         details["reader"], found = run_reader_section(options, workdir)
@@ -492,6 +506,7 @@ def run_suite(options: SuiteOptions) -> dict[str, Any]:
     headline = _headline(runs, recorder)
     return {**headline, "quick": options.quick, "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(started)),
             "elapsed_s": time.time() - started, "machine": machine, "load_average_end": list(load_average()),
+            "host_speed_end": host_speed(),
             "targets": _targets(runs, best_run(runs), headline["recorder_msgs_per_s"]), "figures": figures,
             "graph_runs": runs, **details}
 
@@ -509,6 +524,9 @@ def print_table(result: dict[str, Any], stream: Any = None) -> None:
     write(f"machine: {machine['cpu_count']} CPUs, Python {machine['python']}, rclpy "
           f"{machine['versions']['ros-rclpy']}, rmw_fastrtps_cpp {machine['versions']['ros-rmw-fastrtps-cpp']}, "
           f"load average at start {machine['load_average'][0]:.2f}, at end {result['load_average_end'][0]:.2f}")
+    start, end = machine["host_speed"], result["host_speed_end"]
+    write(f"host speed (larger is slower): Python workload {start['python_us_per_1000']:.1f} us/1000 at start, "
+          f"{end['python_us_per_1000']:.1f} at end; wake-up CPU {start['wakeup_cpu_us']:.1f} / {end['wakeup_cpu_us']:.1f} us")
     write(f"{'figure':<58} {'value':>10} {'unit':<11} {'baseline':>10} {'ratio':>7}")
     for item in result["figures"]:
         write(f"{item['name']:<58} {_format(item['value']):>10} {item['unit']:<11} "
