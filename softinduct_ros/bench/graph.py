@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import enum
 import itertools
+import math
 import os
 import random
 import signal
@@ -49,6 +50,7 @@ from softinduct_ros.bench.machine import cpu_seconds, load_average, machine_busy
 __all__ = [
     "CHAIN",
     "CHAIN_NODES",
+    "PLANT_TOPIC",
     "Deployment",
     "GraphConfig",
     "Observer",
@@ -59,6 +61,7 @@ __all__ = [
     "jitter_p99_ms",
     "latency_ms",
     "observer_priority",
+    "plant_real_time_fraction",
     "playback_error_ms",
     "reader_parameters",
     "relay_chain_topics",
@@ -87,6 +90,8 @@ _E2E_HOPS = len(CHAIN)
 #: before: the plant, at normal priority beside a SCHED_FIFO chain, was discovered 2 s late,
 #: inside the window, and just before the recorder logged its new subscriptions every topic (the
 #: first hop too) reached it 0.33 s late while the reader's sequence had no gap.
+#: the plant's topic that tells whether it kept real time (:func:`plant_real_time_fraction`)
+PLANT_TOPIC = "/sim/ground_truth"
 GRAPH_TOPICS = (*(name for name, _, _ in CHAIN), "/joint_states", "/joint_reference", "/pressures",
                 "/sim/coil_inductance", "/sim/ground_truth", "/sim/actuator_lengths")
 _CDR_STAMP = struct.Struct("<iI")  # header.stamp after the 4-byte CDR encapsulation header  # reader -> ... -> pneumatics -> probe
@@ -348,16 +353,29 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
         codes = procs.stop(labels)
     records = np.load(workdir / "probe.npz") if probe else bag_records(bag, [name for name, _, _ in CHAIN])
     figures = chain_figures(records, measured["window_ns"], config)
+    plant = math.nan if not config.recorder else plant_real_time_fraction(
+        bag_records(bag, [PLANT_TOPIC])[f"{PLANT_TOPIC}/recv_ns"], measured["window_ns"], config.sense_rate_hz)
     graph_cpu = sum(measured["cpu_cores"][label] for label in labels)
     return {"config": config.name, **figures, "graph_cpu_cores": graph_cpu,
             "process_cpu_cores": {label: measured["cpu_cores"][label] for label in labels},
             "probe_cpu_cores": measured["cpu_cores"].get("probe", 0.0),
+            "plant_real_time_fraction": plant,
             "machine_busy_cores": measured["machine_busy_cores"], "observer": config.observer.value,
             "load_average": measured["load_average"], "exit_codes": {**codes, **probe_code},
             "bag": str(bag) if config.recorder else None, "logs": str(workdir)}
 
 
 # --- analysis (pure numpy) -------------------------------------------------------------------------
+
+
+def plant_real_time_fraction(recv_ns: np.ndarray, window_ns: tuple[int, int], publish_rate_hz: float) -> float:
+    """How much of the window the simulated plant kept real time: its ``/sim/ground_truth``
+    messages in the window over ``publish_rate_hz`` x the window (it publishes once per period of
+    simulated time and drops the simulated time it cannot catch up, so a starved plant publishes
+    fewer). Below 1 the closed loop ran against a plant slower than the wall clock."""
+    start_ns, end_ns = window_ns
+    inside = int(np.count_nonzero((recv_ns >= start_ns) & (recv_ns < end_ns)))
+    return inside / (publish_rate_hz * (end_ns - start_ns) * 1e-9)
 
 
 def _first_arrivals(recv_ns: np.ndarray, stamp_ns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -53,8 +53,8 @@ def _python_workload(iterations: int) -> float:
     return total
 
 
-def host_speed(repeats: int = 5, iterations: int = 20_000, wakeups: int = 100) -> dict[str, float]:
-    """How fast this host runs our kind of work right now (about 0.3 s): the same figures move 2-3x
+def host_speed(repeats: int = 20, iterations: int = 10_000, wakeups: int = 100) -> dict[str, float]:
+    """How fast this host runs our kind of work right now (about 0.15 s): the same figures move 2-3x
     within an hour on the benchmark VM (docs/performance.md), so each graph run records them.
 
     ``python_us_per_1000``: a fixed pure-Python workload, best of ``repeats`` (us per 1000

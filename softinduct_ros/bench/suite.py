@@ -43,7 +43,7 @@ from softinduct_ros.bench.machine import describe_machine, host_speed, load_aver
 from softinduct_ros.errors import ConfigurationError
 
 __all__ = ["QUICK_GRAPH_KEYS", "REQUIRED_KEYS", "SECTIONS", "SUSTAINED_FRACTION", "SuiteOptions", "bag_summary", "best_run", "figure",
-           "graph_configs", "main", "print_table", "run_suite", "sustained", "write_json"]
+           "graph_configs", "main", "plant_kept_real_time", "print_table", "run_suite", "sustained", "write_json"]
 
 SECTIONS = ("graph", "reader", "recorder", "models")
 REQUIRED_KEYS = ("e2e_latency_p50_ms", "e2e_latency_p99_ms", "e2e_lost_messages", "graph_cpu_cores",
@@ -92,6 +92,8 @@ def graph_configs(options: SuiteOptions) -> dict[str, GraphConfig]:
         "per_process": replace(base, deployment=Deployment.PER_PROCESS),
         "per_process_250hz_fixed": replace(seed, publish_on_setpoint=False),
         "per_process_250hz_on_setpoint": seed,
+        # the seed's rates (sensing 1 kHz, control 250 Hz) with the chain under SCHED_FIFO 50
+        "per_process_250hz_on_setpoint_rt": replace(seed, realtime_priority=50),
         # the whole loop at the seed's control rate: sensing 250 Hz too, one control cycle per estimate
         "per_process_250hz_sensing": replace(seed, sense_rate_hz=250.0, control_rate_hz=0.0),
         # the same with the chain under SCHED_FIFO 50 and the recorder at 40 (--realtime-priority)
@@ -131,8 +133,8 @@ _BEST_CANDIDATES = ("all_in_one_events", "all_in_one_events_threads", "all_in_on
                     "composed_events", "composed_events_threads", "composed_single", "composed_events_dds",
                     "composed_multi", "per_process", "per_process_single")
 #: the seed's 250 Hz control loop with every node in its own process (the per-process target)
-_SEED_LOOP_CANDIDATES = ("per_process_250hz_fixed", "per_process_250hz_on_setpoint", "per_process_250hz_sensing",
-                         "per_process_250hz_sensing_rt")
+_SEED_LOOP_CANDIDATES = ("per_process_250hz_fixed", "per_process_250hz_on_setpoint", "per_process_250hz_on_setpoint_rt",
+                         "per_process_250hz_sensing", "per_process_250hz_sensing_rt")
 _LAUNCH_CANDIDATES = ("launch_per_process_500hz", "launch_composed_500hz", "launch_all_in_one_500hz",
                       "launch_all_in_one_500hz_threads", "launch_all_in_one_500hz_switch_0_5ms")
 
@@ -169,6 +171,8 @@ def _graph_figures(key: str, run: dict[str, Any]) -> list[dict[str, Any]]:
                           run["topics"]["/inductance"]["nominal_rate_hz"], "requested"))
     for topic, stats in run["topics"].items():
         figures.append(figure(f"{key} {topic} jitter p99", stats["jitter_p99_ms"], "ms", config))
+    figures.append(figure(f"{key} plant real-time fraction", run["plant_real_time_fraction"], "", config, 1.0,
+                          "real time"))
     figures.append(figure(f"{key} graph CPU", run["graph_cpu_cores"], "cores", config, 1.0, "one core"))
     figures += [figure(f"{key} CPU {label}", cores, "cores", config)
                 for label, cores in run["process_cpu_cores"].items()]
@@ -280,8 +284,15 @@ def sustained(run: dict[str, Any]) -> bool:
     return run["scan_rate_hz"] >= SUSTAINED_FRACTION * run["topics"]["/inductance"]["nominal_rate_hz"]
 
 
+def plant_kept_real_time(run: dict[str, Any]) -> bool:
+    """The simulated plant kept real time (>= SUSTAINED_FRACTION of its messages, see
+    :func:`~softinduct_ros.bench.graph.plant_real_time_fraction`): a chain given the cores a starved
+    plant needed runs a loop that is not closed in real time. Unknown (a probe run) is not kept."""
+    return run.get("plant_real_time_fraction", math.nan) >= SUSTAINED_FRACTION
+
+
 def _lossless(run: dict[str, Any]) -> bool:
-    return run["e2e_lost_messages"] == 0 and sustained(run)
+    return run["e2e_lost_messages"] == 0 and sustained(run) and plant_kept_real_time(run)
 
 
 def best_run(runs: dict[str, dict[str, Any]], keys: Sequence[str] = _BEST_CANDIDATES) -> str | None:
@@ -448,8 +459,9 @@ def _targets(runs: dict[str, dict[str, Any]], key: str | None, recorder_rate: fl
         targets += [
             {"target": "best deployment: e2e p99 <= 2 ms at 1 kHz", "value": best["e2e_latency_ms"]["p99"],
              "met": best["e2e_latency_ms"]["p99"] <= TARGETS["best_e2e_p99_ms"], "config": key},
-            {"target": "best deployment: zero loss at 1 kHz (at >= 95 % of the scan rate)",
-             "value": [best["e2e_lost_messages"], best["scan_rate_hz"]], "met": _lossless(best), "config": key},
+            {"target": "best deployment: zero loss at 1 kHz (at >= 95 % of the scan rate, the plant in real time)",
+             "value": [best["e2e_lost_messages"], best["scan_rate_hz"], best.get("plant_real_time_fraction", math.nan)],
+             "met": _lossless(best), "config": key},
             {"target": "whole graph <= 1 core", "value": best["graph_cpu_cores"],
              "met": best["graph_cpu_cores"] <= TARGETS["best_graph_cpu_cores"], "config": key}]
     for seed_key in _SEED_LOOP_CANDIDATES:
@@ -458,7 +470,9 @@ def _targets(runs: dict[str, dict[str, Any]], key: str | None, recorder_rate: fl
             met = run["e2e_latency_ms"]["p99"] <= TARGETS["per_process_250hz_e2e_p99_ms"] and _lossless(run)
             sensing = run["topics"]["/inductance"]["nominal_rate_hz"]
             targets.append({"target": f"per process, {sensing:g} Hz sensing, 250 Hz control: e2e p99 <= 5 ms, "
-                                      "zero loss", "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"]],
+                                      "zero loss, the plant in real time",
+                            "value": [run["e2e_latency_ms"]["p99"], run["e2e_lost_messages"],
+                                      run.get("plant_real_time_fraction", math.nan)],
                             "met": met, "config": seed_key})
     if not math.isnan(recorder_rate):
         targets.append({"target": "recorder >= 20,000 msg/s", "value": recorder_rate,

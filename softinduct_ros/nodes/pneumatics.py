@@ -13,8 +13,8 @@ The periodic cycle is not an executor timer but the node's periodic work
 watchdog and the safe state do not wait behind a long callback of the executor; in the composed
 executable it runs on the spinning thread between executor events (an rclpy timer under the events
 executor costs ~0.1 ms of CPU per call on this VM, docs/performance.md: at 250 Hz mostly to skip a
-cycle a set-point had already run). Every use of the
-safety state holds one lock (the periodic thread, the set-point, e-stop and service callbacks).
+cycle a set-point had already run). Every use of the safety state holds one lock (the periodic
+cycle, the set-point, e-stop, service and diagnostics callbacks).
 
 The outputs: the
 ``/valve_command`` topic always (what the simulated plant consumes), plus an MCP4728 DAC when

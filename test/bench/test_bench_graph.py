@@ -16,6 +16,7 @@ from softinduct_ros.bench.graph import (
     hop_loss,
     jitter_p99_ms,
     latency_ms,
+    plant_real_time_fraction,
 )
 
 MS = 1_000_000
@@ -39,6 +40,14 @@ def test_jitter_sees_a_late_message() -> None:
     recv = np.arange(100) * MS
     recv[50] += MS // 2
     assert jitter_p99_ms(recv, 1000.0) == pytest.approx(0.5, abs=0.01)
+
+
+def test_a_plant_in_real_time_publishes_at_its_rate_and_a_starved_one_less() -> None:
+    window = (1000 * MS, 3000 * MS)  # 2 s
+    in_time = np.arange(0, 4000) * MS  # 1 kHz for 4 s
+    assert plant_real_time_fraction(in_time, window, 1000.0) == pytest.approx(1.0)
+    starved = np.arange(0, 4000, 3) * MS  # a third of the periods published
+    assert plant_real_time_fraction(starved, window, 1000.0) == pytest.approx(1 / 3, abs=0.01)
 
 
 def test_hop_loss_counts_stamps_missing_downstream() -> None:
