@@ -186,6 +186,10 @@ def test_reprocessing_a_live_graph_recording_reproduces_its_lengths_and_estimate
     graph = processes.start([executable("composed"), "--nodes", GRAPH_NODES, "--executor", "events", "--ros-args",
                              "--params-file", str(params)], "graph")
     assert wait_for(lambda: "calibrating" in processes.log(graph) or graph.poll() is not None, timeout_s=60)
+    # the recorder discovers the topics one by one: the window starts once it records every one (on a
+    # loaded machine that took seconds, and a window of the last 2 s missed the loop's steps)
+    assert wait_for(lambda: all(f"recording {topic} (" in processes.log(recorder) for topic in RECORDED),
+                    timeout_s=60), processes.log(recorder)[-3000:]
     time.sleep(GRAPH_S)
     assert graph.poll() is None, processes.log(graph)[-3000:]
     processes.stop(graph, signal.SIGINT)
