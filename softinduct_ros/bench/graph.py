@@ -351,10 +351,13 @@ def run_graph(config: GraphConfig, workdir: Path | None = None, startup_timeout_
     finally:
         probe_code = procs.stop(["probe"]) if probe else {}
         codes = procs.stop(labels)
-    records = np.load(workdir / "probe.npz") if probe else bag_records(bag, [name for name, _, _ in CHAIN])
+    # one pass over the bag: the chain's records (unless the probe observed it) and the plant's topic
+    bag_topics = [*([] if probe else [name for name, _, _ in CHAIN]), *([PLANT_TOPIC] if config.recorder else [])]
+    from_bag = bag_records(bag, bag_topics) if bag_topics else {}
+    records = np.load(workdir / "probe.npz") if probe else from_bag
     figures = chain_figures(records, measured["window_ns"], config)
     plant = math.nan if not config.recorder else plant_real_time_fraction(
-        bag_records(bag, [PLANT_TOPIC])[f"{PLANT_TOPIC}/recv_ns"], measured["window_ns"], config.sense_rate_hz)
+        from_bag[f"{PLANT_TOPIC}/recv_ns"], measured["window_ns"], config.sense_rate_hz)
     graph_cpu = sum(measured["cpu_cores"][label] for label in labels)
     return {"config": config.name, **figures, "graph_cpu_cores": graph_cpu,
             "process_cpu_cores": {label: measured["cpu_cores"][label] for label in labels},
