@@ -5,10 +5,15 @@ publish its last words (a vented valve command, the chip put to sleep, a closed 
 runtime installs its own SIGINT/SIGTERM handlers that only request a stop; the spin loop notices
 within one wait period, calls each node's ``close()`` while the context is still valid, then
 destroys the nodes and shuts rclpy down.
+
+``kill -USR1 <pid>`` prints the Python stack of every thread of a running node process to its
+stderr (:mod:`faulthandler`: it works while a thread holds the GIL in C code, e.g. blocked in a
+publish), without stopping it: what a node that stopped publishing is doing.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import re
 import signal
@@ -69,6 +74,10 @@ def _install_signal_handlers(stop: StopRequest) -> None:
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+    try:  # stack dump on demand (module docstring), to the process's own stderr
+        faulthandler.register(signal.SIGUSR1, file=sys.__stderr__, all_threads=True)
+    except (AttributeError, ValueError, OSError):  # no stderr file descriptor (embedded interpreter)
+        pass
     # A launcher may start us with SIGINT blocked until this handler exists (ProcessSpec.defer_sigint):
     # a Ctrl-C that arrived while we were importing is delivered now, to the handler.
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import faulthandler
+import os
 import random
 import signal
 from collections.abc import Iterator
@@ -25,6 +27,17 @@ def test_signal_closes_nodes_while_they_can_still_publish(processes: ProcessGrou
     assert wait_for(lambda: "spinning" in processes.log(proc), timeout_s=30), processes.log(proc)
     assert processes.stop(proc, sig=sig, timeout_s=10) == 0, processes.log(proc)
     assert "closed cleanly label=tested" in processes.log(proc)
+
+
+@pytest.mark.ros
+def test_sigusr1_dumps_every_threads_stack_and_the_node_keeps_running(processes: ProcessGroup) -> None:
+    proc = processes.start([PYTHON, SCRIPT, "--ros-args", "-p", "label:=dumped"], "node")
+    assert wait_for(lambda: "spinning" in processes.log(proc), timeout_s=30), processes.log(proc)
+    os.kill(proc.pid, signal.SIGUSR1)
+    assert wait_for(lambda: "in run_nodes" in processes.log(proc), timeout_s=10), processes.log(proc)
+    assert "Current thread" in processes.log(proc) and proc.poll() is None
+    assert processes.stop(proc, timeout_s=10) == 0, processes.log(proc)
+    assert "closed cleanly label=dumped" in processes.log(proc)
 
 
 @pytest.mark.ros
@@ -58,6 +71,7 @@ def own_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
     yield
     for sig, handler in handlers.items():
         signal.signal(sig, handler)
+    faulthandler.unregister(signal.SIGUSR1)
 
 
 def _params_file(tmp_path: Path, text: str) -> Path:

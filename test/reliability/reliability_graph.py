@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -94,6 +96,21 @@ class Monitor:
     def wait(self, condition: Callable[[], bool], timeout_s: float) -> bool:
         return wait_for(condition, timeout_s, interval_s=0.1)
 
+    def last_seen(self) -> str:
+        """Per topic (and per status on /diagnostics): how long ago the monitor last received it."""
+        now, last = now_s(), {}
+        for line in self._processes.log(self.proc).splitlines():
+            if line.startswith("{"):
+                try:
+                    record = json.loads(line)
+                except json.JSONDecodeError:
+                    continue
+                key = record["topic"] + (f" {record['name']!r}" if "name" in record else "")
+                last[key] = record
+        return "\n".join(f"{key}: {now - r['t']:.2f} s ago" + (f", {r['message']!r}, values {r['values']}"
+                                                           if key.endswith("safety'") else "")
+                         for key, r in sorted(last.items()))
+
 
 class Graph:
     """The closed-loop graph: one process per node (or the chain composed), restartable by name.
@@ -136,8 +153,19 @@ class Graph:
     def running(self) -> list[str]:
         return sorted(name for name, proc in self.procs.items() if proc.poll() is None)
 
-    def logs(self) -> str:
-        return "\n".join(f"--- {n}\n{self.processes.log(p)[-2000:]}" for n, p in self.procs.items())
+    def logs(self, tail_chars: int = 2000) -> str:
+        return "\n".join(f"--- {n}\n{self.processes.log(p)[-tail_chars:]}" for n, p in self.procs.items())
+
+    def stall_report(self, monitor: Monitor) -> str:
+        """For a wait that timed out: what the monitor last received, and the Python stacks of
+        every running process (``SIGUSR1``: the runtime's faulthandler dump) in the logs."""
+        for proc in (*self.procs.values(), monitor.proc):
+            if proc.poll() is None:
+                os.kill(proc.pid, signal.SIGUSR1)
+        time.sleep(1.0)  # the dumps reach the log files
+        own_lines = [line for line in self.processes.log(monitor.proc).splitlines() if not line.startswith("{")]
+        stacks = "--- monitor (its lines other than records)\n" + "\n".join(own_lines[-80:])
+        return f"running: {self.running()}\nmonitor last received:\n{monitor.last_seen()}\n{self.logs(5000)}\n{stacks}"
 
 
 def safe_after(monitor: Monitor, since_s: float, safe_pa: float = 0.0) -> float | None:

@@ -13,7 +13,9 @@ system-wide).
 
 from __future__ import annotations
 
+import faulthandler
 import json
+import signal
 import sys
 import time
 
@@ -65,6 +67,7 @@ class ScanCounter:
 
 
 def main() -> None:
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # stack dump for a stall report
     rclpy.init()
     node = rclpy.create_node("reliability_monitor")
     for topic in ("/pressure_setpoint", "/valve_command"):

@@ -58,7 +58,8 @@ def _kill_and_measure(graph: Graph, monitor: Monitor, victim: str) -> dict:
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=5)
     # The set-points stop (at once, or after the controller's stale_after_s); then the watchdog.
-    assert monitor.wait(lambda: _source_figure(monitor, killed_s, trips_before) is not None, 15.0), graph.logs()
+    assert monitor.wait(lambda: _source_figure(monitor, killed_s, trips_before) is not None, 15.0), \
+        graph.stall_report(monitor)
     status = _source_figure(monitor, killed_s, trips_before)
     last_s = max((r["t"] for r in monitor.records("/pressure_setpoint", killed_s - 1.0)), default=killed_s)
     safe_s = safe_after(monitor, last_s)
@@ -80,7 +81,7 @@ def _restart(graph: Graph, monitor: Monitor, victim: str) -> float:
     """Restart ``victim``; seconds until the loop pressurises the muscles again."""
     restarted_s = now_s()
     graph.start(victim)
-    assert monitor.wait(lambda: _pressurised(monitor, restarted_s), 60.0), graph.logs()
+    assert monitor.wait(lambda: _pressurised(monitor, restarted_s), 60.0), graph.stall_report(monitor)
     return monitor.records("/pressure_setpoint", restarted_s)[0]["t"] - restarted_s
 
 
