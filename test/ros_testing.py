@@ -16,10 +16,12 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["PYTHON", "REPO", "ProcessGroup", "ros_environment", "wait_for"]
+__all__ = ["PYTHON", "REPO", "UDP_LOOPBACK_PROFILE", "ProcessGroup", "ros_environment", "udp_loopback_environment",
+           "wait_for"]
 
 REPO = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
+UDP_LOOPBACK_PROFILE = REPO / "config" / "fastdds_udp_loopback.xml"
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
@@ -29,6 +31,16 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
     env["RCUTILS_LOGGING_BUFFERED_STREAM"] = "0"
+    return env
+
+
+def udp_loopback_environment(domain_id: int | None = None) -> dict[str, str]:
+    """:func:`ros_environment` with Fast DDS on UDP over loopback only (config/fastdds_udp_loopback.xml),
+    no shared memory: for tests that SIGKILL nodes (docs/performance.md, run Z: a process killed while it
+    writes into a shared-memory port can stall other processes' writes into it for 1 s each)."""
+    env = ros_environment(domain_id)
+    del env["ROS_AUTOMATIC_DISCOVERY_RANGE"]  # LOCALHOST makes rmw_fastrtps add shared memory back
+    env["FASTDDS_DEFAULT_PROFILES_FILE"] = str(UDP_LOOPBACK_PROFILE)
     return env
 
 

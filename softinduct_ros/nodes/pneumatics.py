@@ -342,9 +342,11 @@ class PneumaticsNode(SoftinductNode):
                 f"written {self._safe_after_s * 1e3:.1f} ms after the last accepted set-point arrived")
 
     def _write(self, output: NDArray[np.float64]) -> None:
-        self._topic_output.write(output)
+        """The valves first, then the topic: a publish can block (up to 1 s on a locked Fast DDS
+        shared-memory port, docs/performance.md run Z) and must not hold back the regulators' command."""
         if self._dac is not None:
             self._dac.use(time.monotonic(), lambda dac: dac.write(output))
+        self._topic_output.write(output)
 
     def _publish_command(self, output: NDArray[np.float64]) -> None:
         msg = PressureArray(names=list(self._names), pressure_pa=[float(v) for v in output])

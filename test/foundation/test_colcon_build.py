@@ -25,5 +25,8 @@ def test_colcon_build_installs_every_executable_and_the_ament_index(tmp_path: Pa
     for name in scripts:
         executable = install / "softinduct_ros" / "lib" / "softinduct_ros" / name
         assert executable.is_file() and os.access(executable, os.X_OK), name
+    installed_config = install / "softinduct_ros" / "share" / "softinduct_ros" / "config"
+    for config in (*(REPO / "config").glob("*.yaml"), *(REPO / "config").glob("*.xml")):
+        assert (installed_config / config.name).is_file(), config.name
     generated = install / "softinduct_msgs" / "lib"
     assert any(generated.rglob("_inductance_array.py")), "generated Python message module missing"

@@ -8,6 +8,13 @@ vented command. The default-suite test asserts the behaviour with a loose bound 
 (robust on a loaded machine); the ``timing`` test asserts the issue's bound, watchdog + 20 ms.
 The monitor's own view (last set-point it saw to first vented command it saw) adds its receive
 lag and is only reported.
+
+The graph runs on Fast DDS over UDP on loopback (config/fastdds_udp_loopback.xml), as
+the README advises where nodes may be killed: with the shared-memory transport a node
+killed while it writes into another process's port can leave the port locked, and every later
+write into it then blocks for 1 s with the GIL held (tools/dds_kill_probe.py). Seen once in CI
+with the controller as the victim: the pneumatics vented 1006 ms after the last set-point and
+the monitor heard nothing from it for the next 15 s.
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ import signal
 import pytest
 from reliability_figures import record_figure
 from reliability_graph import OVERRIDES, Graph, Monitor, now_s, safe_after
-from ros_testing import ProcessGroup
+from ros_testing import ProcessGroup, udp_loopback_environment
 
 pytestmark = pytest.mark.ros
 
@@ -34,6 +41,12 @@ DEATH_OVERRIDES = {**OVERRIDES, "ldc1614_reader": ("sample_rate_hz:=250.0",),
 TIGHT_S = 0.02  # timing test: the issue's bound
 VICTIMS = ("ldc1614_reader", "calibration", "joint_estimator", "controller")
 SAFETY = "pneumatics: safety"
+
+
+@pytest.fixture
+def ros_env() -> dict[str, str]:
+    """Every process of these tests on UDP over loopback, without shared memory (module docstring)."""
+    return udp_loopback_environment()
 
 
 def _pressurised(monitor: Monitor, since_s: float) -> bool:
