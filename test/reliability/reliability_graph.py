@@ -7,7 +7,7 @@ import os
 import signal
 import subprocess
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 from ros_testing import PYTHON, REPO, ProcessGroup, executable, wait_for
@@ -76,18 +76,17 @@ class Monitor:
         self._processes = processes
         self.proc = processes.start([PYTHON, MONITOR, *options], "monitor")
 
-    def records(self, topic: str, since_s: float = 0.0) -> list[dict]:
-        """Records of ``topic`` received at or after monotonic time ``since_s``."""
-        out = []
+    def _all_records(self) -> Iterator[dict]:
         for line in self._processes.log(self.proc).splitlines():
             if line.startswith("{"):
                 try:
-                    record = json.loads(line)
+                    yield json.loads(line)
                 except json.JSONDecodeError:  # a line still being written
                     continue
-                if record["topic"] == topic and record["t"] >= since_s:
-                    out.append(record)
-        return out
+
+    def records(self, topic: str, since_s: float = 0.0) -> list[dict]:
+        """Records of ``topic`` received at or after monotonic time ``since_s``."""
+        return [r for r in self._all_records() if r["topic"] == topic and r["t"] >= since_s]
 
     def diagnostics(self, name: str, since_s: float = 0.0) -> list[dict]:
         """``/diagnostics`` statuses called ``name`` since ``since_s``."""
@@ -98,15 +97,8 @@ class Monitor:
 
     def last_seen(self) -> str:
         """Per topic (and per status on /diagnostics): how long ago the monitor last received it."""
-        now, last = now_s(), {}
-        for line in self._processes.log(self.proc).splitlines():
-            if line.startswith("{"):
-                try:
-                    record = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                key = record["topic"] + (f" {record['name']!r}" if "name" in record else "")
-                last[key] = record
+        now = now_s()
+        last = {r["topic"] + (f" {r['name']!r}" if "name" in r else ""): r for r in self._all_records()}
         return "\n".join(f"{key}: {now - r['t']:.2f} s ago" + (f", {r['message']!r}, values {r['values']}"
                                                            if key.endswith("safety'") else "")
                          for key, r in sorted(last.items()))
