@@ -36,6 +36,11 @@ The watchdog figure is measured here, on the monotonic clock: from the arrival o
 accepted set-point to the write of the first command at the safe state after a watchdog timeout
 (``setpoint_to_safe_state_s`` on the ``safety`` status, with the number of the timeout it belongs
 to, and one WARN log line per timeout).
+
+The ``cycle`` status reports how late the periodic cycle ran (:mod:`~softinduct_ros.nodes.cycle_gaps`):
+the longest gap between two cycles since the last report and the count of late cycles, those
+more than ``max(2 / rate_hz, 0.1 * command_timeout_s)`` after the previous one (WARN, and a
+throttled WARN log): a late cycle delays the valve commands and the watchdog's safe state alike.
 """
 
 from __future__ import annotations
@@ -72,6 +77,7 @@ from softinduct_ros.hardware.valves import (
     TopicValveOutput,
 )
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
+from softinduct_ros.nodes.cycle_gaps import CycleGaps
 from softinduct_ros.nodes.diagnostics import Level
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
@@ -219,6 +225,7 @@ class PneumaticsNode(SoftinductNode):
         self.create_service(Trigger, "~/deactivate", self._on_deactivate)
         self.create_service(Trigger, "~/reset_estop", self._on_reset_estop)
         self._setpoint_cycle_ran = False  # a set-point's cycle ran since the last periodic cycle
+        self._cycle_gaps = CycleGaps(max(2.0 / values["rate_hz"], 0.1 * values["command_timeout_s"]))
         self._lock = threading.Lock()  # the safety state and the pending set-point
         self.create_timer(values["diagnostics_period_s"], self._publish_status)
         if values["autostart"]:
@@ -280,7 +287,14 @@ class PneumaticsNode(SoftinductNode):
     def _on_period(self) -> None:
         """The fixed-rate cycle; with ``publish_on_setpoint`` a set-point's cycle since the last
         periodic cycle stands in for it (no second command for the same set-point)."""
+        called_s = time.monotonic()
         with self._lock:
+            late_s = self._cycle_gaps.tick(called_s)
+            if late_s is not None:
+                self.get_logger().warning(
+                    f"valve cycle ran {late_s * 1e3:.0f} ms after the previous one (period "
+                    f"{self._cycle.period_s * 1e3:.1f} ms): valve commands and the watchdog were as late",
+                    throttle_duration_sec=2.0)
             if self._setpoint_cycle_ran:
                 self._setpoint_cycle_ran = False
                 return
@@ -387,6 +401,15 @@ class PneumaticsNode(SoftinductNode):
             setpoint_to_safe_state_s=self._safe_after_s, setpoint_to_safe_state_trip=self._safe_after_trip,
             **{f"count_{event}": n for event, n in summary.counts.items()})
 
+    def _cycle_status(self) -> Any:
+        with self._lock:
+            longest_s, late_cycles = self._cycle_gaps.take_longest(), self._cycle_gaps.late_cycles
+        late = longest_s > self._cycle_gaps.late_after_s
+        message = f"stalled {longest_s * 1e3:.0f} ms" if late else "on time"
+        return self.status("cycle", Level.WARN if late else Level.OK, message, longest_gap_s=longest_s,
+                           late_cycles=late_cycles, late_after_s=self._cycle_gaps.late_after_s,
+                           period_s=self._cycle.period_s)
+
     def _device_status(self, component: str, link: RetryingDevice[Any]) -> Any:
         level = Level.OK if link.healthy else Level.ERROR
         message = "ok" if link.healthy else (link.last_error or "not open")
@@ -394,7 +417,7 @@ class PneumaticsNode(SoftinductNode):
                            consecutive_failures=link.consecutive_failures)
 
     def _publish_status(self) -> None:
-        statuses = [self._safety_status(), self.stamp_status()]
+        statuses = [self._safety_status(), self._cycle_status(), self.stamp_status()]
         for component, link in (("valve_dac", self._dac), ("pressure_adc", self._adc)):
             if link is not None:
                 statuses.append(self._device_status(component, link))

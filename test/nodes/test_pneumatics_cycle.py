@@ -20,6 +20,31 @@ def _wait_for_mode(node: PneumaticsNode, mode: SafetyMode, timeout_s: float = 10
     return node._safety.state.mode
 
 
+def _values(status: object) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_a_stalled_cycle_is_reported_on_the_cycle_status(ros_context: Context) -> None:
+    node = PneumaticsNode(context=ros_context)  # 250 Hz, watchdog 0.5 s: late after 50 ms
+    try:
+        time.sleep(0.1)
+        assert node._cycle_status().level == b"\x00"  # on time
+        with node._lock:  # what a publish blocked with the GIL held does to the cycle
+            time.sleep(0.3)
+        time.sleep(0.05)
+        stalled = node._cycle_status()
+        values = _values(stalled)
+        assert stalled.level == b"\x01" and stalled.message.startswith("stalled"), (stalled.message, values)
+        assert float(values["longest_gap_s"]) >= 0.29 and values["late_cycles"] == "1", values
+        assert float(values["late_after_s"]) == 0.05
+        time.sleep(0.05)
+        after = node._cycle_status()
+        assert after.level == b"\x00" and _values(after)["late_cycles"] == "1", after.message  # counted once
+    finally:
+        node.close()
+        node.destroy_node()
+
+
 def test_the_watchdog_vents_while_nothing_spins_the_executor(ros_context: Context) -> None:
     node = PneumaticsNode(context=ros_context, parameter_overrides=[
         Parameter("command_timeout_s", value=0.2), Parameter("slew_rate_pa_per_s", value=1.0e9),
