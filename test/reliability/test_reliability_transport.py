@@ -23,7 +23,9 @@ pytestmark = pytest.mark.ros
 
 PROBE = str(REPO / "tools" / "dds_kill_probe.py")
 KILLS = 12
-STALL_S = 0.5  # the shared-memory stall is 1 s; scheduling noise on a loaded 2-core machine stays well below
+# The shared-memory stall is the lock's 1 s timeout (1,001-1,006 ms measured); with a CPU hog beside the
+# probe, UDP runs here saw publishes and ticker gaps of up to 190 ms (scheduling), so the bound sits between.
+STALL_S = 0.8
 
 
 def test_killed_publishers_never_stall_a_bystander_on_the_udp_loopback_profile(tmp_path: Path) -> None:
