@@ -290,15 +290,15 @@ class PneumaticsNode(SoftinductNode):
         called_s = time.monotonic()
         with self._lock:
             late_s = self._cycle_gaps.tick(called_s)
-            if late_s is not None:
-                self.get_logger().warning(
-                    f"valve cycle ran {late_s * 1e3:.0f} ms after the previous one (period "
-                    f"{self._cycle.period_s * 1e3:.1f} ms): valve commands and the watchdog were as late",
-                    throttle_duration_sec=2.0)
             if self._setpoint_cycle_ran:
                 self._setpoint_cycle_ran = False
-                return
-            self._tick()
+            else:
+                self._tick()
+        if late_s is not None:  # logged after the cycle, outside the lock: a log is a /rosout publish
+            self.get_logger().warning(
+                f"valve cycle ran {late_s * 1e3:.0f} ms after the previous one (period "
+                f"{self._cycle.period_s * 1e3:.1f} ms): valve commands and the watchdog were as late",
+                throttle_duration_sec=2.0)
 
     def _on_estop(self, msg: Bool) -> None:
         with self._lock:
