@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import re
 import shlex
+import signal
 import tempfile
 from pathlib import Path
 
@@ -137,14 +138,18 @@ def _show_arguments(arguments: tuple[LaunchArgument, ...]) -> None:
 
 
 def _process_specs(description: LaunchDescription, directory: Path) -> list[ProcessSpec]:
-    return [ProcessSpec(label=node.label,
-                        argv=node.command_line(node.write_generated_parameters(directory)),
-                        environment=node.environment,
-                        shutdown_on_exit=node.on_exit is OnExit.SHUTDOWN,
-                        respawn=node.respawn,
-                        respawn_delay_s=node.respawn_delay_s,
-                        defer_sigint=node.executable.package == PACKAGE)
-            for node in description.nodes]
+    specs = []
+    for node in description.nodes:
+        ours = node.executable.package == PACKAGE  # run by softinduct's node runtime
+        specs.append(ProcessSpec(label=node.label,
+                                 argv=node.command_line(node.write_generated_parameters(directory)),
+                                 environment=node.environment,
+                                 shutdown_on_exit=node.on_exit is OnExit.SHUTDOWN,
+                                 respawn=node.respawn,
+                                 respawn_delay_s=node.respawn_delay_s,
+                                 defer_sigint=ours,
+                                 stack_dump_signal=signal.SIGUSR1 if ours else None))
+    return specs
 
 
 def _print_description(description: LaunchDescription) -> None:

@@ -31,7 +31,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from enum import Enum
 from types import FrameType
@@ -64,6 +64,11 @@ class ProcessSpec:
             node is still importing then stops it cleanly instead of with a KeyboardInterrupt
             traceback. Other programs must not get it (they would never see SIGINT; SIGTERM
             still reaches them).
+        stack_dump_signal: a signal on which the program prints each thread's stack and goes on
+            (softinduct's node runtime: SIGUSR1). It is sent to the process just before its
+            SIGTERM, so a process that ignored SIGINT shows where it is stuck. The child starts
+            with it blocked; the program unblocks it once its handler is in place, so a process
+            that is still starting up (or has no handler) is not killed by it.
     """
 
     label: str
@@ -73,6 +78,7 @@ class ProcessSpec:
     respawn: bool = False
     respawn_delay_s: float = 0.0
     defer_sigint: bool = False
+    stack_dump_signal: int | None = None
 
 
 @dataclass(frozen=True)
@@ -153,16 +159,18 @@ def _classify(returncode: int, signals_sent: int) -> ExitKind:
     return ExitKind.EXITED if returncode == 0 else ExitKind.FAILED
 
 
-def _child_setup(parent_pid: int, defer_sigint: bool) -> Callable[[], None]:
+def _child_setup(parent_pid: int, spec: ProcessSpec) -> Callable[[], None]:
     """preexec_fn: SIGTERM this child when the launcher dies (Linux), even by SIGKILL; SIGINT
-    blocked when ``defer_sigint`` (see :class:`ProcessSpec`), else unblocked; in both cases with
-    its default action. An ignored SIGINT survives exec and a shell cannot trap a signal ignored
+    blocked when ``spec.defer_sigint`` (see :class:`ProcessSpec`), else unblocked; in both cases
+    with its default action; ``spec.stack_dump_signal`` blocked. An ignored SIGINT survives exec and a shell cannot trap a signal ignored
     on entry: a launcher started with SIGINT ignored (a background job of a script, or a test
     process) would otherwise start children that only SIGTERM stops."""
 
     def setup() -> None:
         signal.signal(signal.SIGINT, signal.SIG_DFL)  # runs after fork: this is the child's main thread
-        signal.pthread_sigmask(signal.SIG_BLOCK if defer_sigint else signal.SIG_UNBLOCK, {signal.SIGINT})
+        signal.pthread_sigmask(signal.SIG_BLOCK if spec.defer_sigint else signal.SIG_UNBLOCK, {signal.SIGINT})
+        if spec.stack_dump_signal is not None:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {spec.stack_dump_signal})
         if _PRCTL is not None:
             _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
             if os.getppid() != parent_pid:
@@ -318,7 +326,7 @@ class Supervisor:
             proc = subprocess.Popen(
                 list(child.spec.argv), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                 env=env, start_new_session=True,
-                preexec_fn=_child_setup(os.getpid(), child.spec.defer_sigint))  # noqa: PLW1509 - no locks taken
+                preexec_fn=_child_setup(os.getpid(), child.spec))  # noqa: PLW1509 - no locks taken
         except OSError as err:
             self._say(f"{child.spec.label}: could not start {child.spec.argv[0]}: {err}")
             child.outcome = ProcessOutcome(child.spec.label, None, None, ExitKind.NOT_STARTED)
@@ -420,12 +428,18 @@ class Supervisor:
         for child in self._children:
             while child.running and child.proc is not None and child.signals_sent < stage:
                 child.signals_sent += 1
-                self._signal(child.spec.label, child.proc.pid, child.signals_sent)
+                self._signal(child.spec, child.proc.pid, child.signals_sent)
 
-    def _signal(self, label: str, pgid: int, stage: int) -> None:
+    def _signal(self, spec: ProcessSpec, pgid: int, stage: int) -> None:
         sig = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)[stage - 1]
+        label = spec.label
         if stage == 2:
-            self._say(f"{label} did not stop {self._timeouts.sigterm_timeout_s:g} s after SIGINT: sending SIGTERM")
+            dump = spec.stack_dump_signal is not None and not self._forced_stages  # not on a user's second Ctrl-C
+            self._say(f"{label} did not stop {self._timeouts.sigterm_timeout_s:g} s after SIGINT: sending SIGTERM"
+                      + (" (its stacks first)" if dump else ""))
+            if dump:
+                with suppress(ProcessLookupError, PermissionError):
+                    os.kill(pgid, spec.stack_dump_signal)  # the process itself (its pid is its group's id)
         elif stage == 3:
             self._say(f"{label} did not stop {self._timeouts.sigkill_timeout_s:g} s after SIGTERM: sending SIGKILL")
         _kill_group(pgid, sig)

@@ -78,6 +78,8 @@ def _install_signal_handlers(stop: StopRequest) -> None:
         faulthandler.register(signal.SIGUSR1, file=sys.__stderr__, all_threads=True)
     except (AttributeError, ValueError, OSError):  # no stderr file descriptor (embedded interpreter)
         pass
+    else:  # a launcher starts us with it blocked (ProcessSpec.stack_dump_signal) until this handler exists
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGUSR1})
     # A launcher may start us with SIGINT blocked until this handler exists (ProcessSpec.defer_sigint):
     # a Ctrl-C that arrived while we were importing is delivered now, to the handler.
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})

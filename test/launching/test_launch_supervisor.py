@@ -91,6 +91,37 @@ def test_child_ignoring_sigint_and_sigterm_is_killed_and_its_group_is_gone() -> 
     assert _group_gone(outcome.pid)
 
 
+# Ignores SIGINT and SIGTERM; prints its stacks on SIGUSR1 once its handler exists, as the node runtime does.
+HUNG_NODE = (sys.executable, "-S", "-c", (
+    "import faulthandler, signal, sys, time\n"
+    "signal.signal(signal.SIGINT, signal.SIG_IGN); signal.signal(signal.SIGTERM, signal.SIG_IGN)\n"
+    "faulthandler.register(signal.SIGUSR1, file=sys.__stderr__, all_threads=True)\n"
+    "signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGUSR1})\n"
+    "def stuck_in_shutdown():\n    time.sleep(30)\n"
+    "stuck_in_shutdown()\n"))
+
+
+def test_a_child_that_ignores_sigint_shows_its_stacks_before_its_sigterm() -> None:
+    specs = [ProcessSpec("controller", HUNG_NODE, stack_dump_signal=signal.SIGUSR1),
+             ProcessSpec("ender", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)]
+    result, _, err = _run(specs)
+    assert result.outcomes[0].returncode == -9, err  # the dump did not stop it
+    lines = err.splitlines()
+    dump_at = next(i for i, line in enumerate(lines) if "sending SIGTERM (its stacks first)" in line)
+    frames = [line for line in lines[dump_at:] if line.startswith("[controller]") and "stuck_in_shutdown" in line]
+    assert frames, err
+
+
+def test_a_stack_dump_signal_before_its_handler_exists_does_not_kill_the_child() -> None:
+    # The child never handles SIGUSR1: it stays blocked, so the child ends by the SIGTERM, not by SIGUSR1.
+    code = "import signal, time\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\ntime.sleep(30)"
+    deaf = ProcessSpec("deaf", (sys.executable, "-S", "-c", code), stack_dump_signal=signal.SIGUSR1)
+    ender = ProcessSpec("ender", ("sh", "-c", f"sleep {START_S}"), shutdown_on_exit=True)
+    result, _, err = _run([deaf, ender])
+    assert result.outcomes[0].returncode == -signal.SIGTERM, err
+    assert _kinds(result)["deaf"] is ExitKind.TERMINATED
+
+
 def test_child_ignoring_only_sigint_needs_sigterm() -> None:
     code = "import signal, time\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\nprint('ready', flush=True)\ntime.sleep(30)"
     specs = [ProcessSpec("deaf", (sys.executable, "-S", "-c", code)),
