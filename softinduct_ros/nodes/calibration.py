@@ -29,11 +29,14 @@ from softinduct_ros.errors import SoftinductError
 from softinduct_ros.estimation.lengths import LengthCalibration, LengthStatus, lengths_from_scan
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.qos import SCAN_STREAM_QOS
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "CalibrationNode", "calibration_reason", "main"]
+
+_actuator_length_array = builder_for(ActuatorLengthArray)
 
 _FLAGS = tuple(flag for flag in LengthStatus if flag)
 
@@ -98,13 +101,9 @@ class CalibrationNode(SoftinductNode):
         if not self.admit_stamp(msg.header.stamp, "inductance scan"):
             return
         estimate = lengths_from_scan(self._calibration, msg.channel_names, msg.inductance_h, msg.error_flags)
-        out = ActuatorLengthArray()
-        out.header = msg.header
-        out.names = self._names
-        out.length_m = estimate.length_m.tolist()
-        out.velocity_m_per_s = self._no_velocity
-        out.valid = estimate.valid.tolist()
-        self._pub.publish(out)
+        self._pub.publish(_actuator_length_array(header=msg.header, names=self._names,
+                                                 length_m=estimate.length_m.tolist(),
+                                                 velocity_m_per_s=self._no_velocity, valid=estimate.valid.tolist()))
         self._scans += 1
         self._count_gap(msg.sequence)
         self._last_channels = list(msg.channel_names)

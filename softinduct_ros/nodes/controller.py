@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
 from softinduct_msgs.msg import ActuatorLengthArray, JointEstimate, PressureArray
 from softinduct_ros.control.configuration import (
@@ -62,10 +63,13 @@ from softinduct_ros.estimation.configuration import FORCE_TERMS, force_polynomia
 from softinduct_ros.estimation.joint import InputPicker
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "ControllerMode", "ControllerNode", "main"]
+
+_header, _pressure_array = builder_for(Header), builder_for(PressureArray)
 
 FloatArray = NDArray[np.float64]
 
@@ -326,9 +330,8 @@ class ControllerNode(SoftinductNode):
         self._counts["cycles"] += 1
         self._counts["invalid"] += command.status not in (ControllerStatus.OK, ControllerStatus.ZERO_DT)
         self._last_status = "stale feedback" if stale else command.status.value
-        msg = PressureArray(names=list(self._names), pressure_pa=[float(v) for v in command.pressure_pa])
-        msg.header.stamp = feedback.stamp
-        self._publisher.publish(msg)
+        self._publisher.publish(_pressure_array(header=_header(stamp=feedback.stamp), names=list(self._names),
+                                                pressure_pa=[float(v) for v in command.pressure_pa]))
 
     def _publish_status(self) -> None:
         feedback = self._feedback

@@ -41,11 +41,14 @@ from softinduct_ros.estimation.configuration import (
 from softinduct_ros.estimation.joint import InputPicker, JointEstimator, JointMode, JointOutput, RateMethod
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.qos import SCAN_STREAM_QOS
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "JointEstimatorNode", "config_reason", "main"]
+
+_joint_state, _joint_estimate = builder_for(JointState), builder_for(JointEstimate)
 
 OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 _NAN2 = [math.nan, math.nan]
@@ -191,31 +194,22 @@ class JointEstimatorNode(SoftinductNode):
         """``/joint_estimate`` first: the controller's input, so the chain does not wait for
         ``/joint_states`` (each publish costs ~50 us per subscribing process; docs/performance.md)."""
         self._estimate_pub.publish(self._estimate_message(header, out))
-        state = JointState()
-        state.header = header
-        state.name = self._joint_names
-        state.position = out.position.tolist()
-        state.velocity = out.velocity.tolist()
-        self._joint_pub.publish(state)
+        self._joint_pub.publish(_joint_state(header=header, name=self._joint_names, position=out.position.tolist(),
+                                             velocity=out.velocity.tolist()))
         self._published += 1
         self._invalid += int(not np.all(out.valid))
         self._last = out
 
     def _estimate_message(self, header: Any, out: JointOutput) -> JointEstimate:
-        msg = JointEstimate()
-        msg.header = header
-        msg.mode = self._config.mode.value
-        msg.joint_names = self._joint_names
-        msg.position, msg.velocity, msg.valid = out.position.tolist(), out.velocity.tolist(), out.valid.tolist()
-        msg.actuator_names = self._actuator_names
-        msg.actuator_position = out.actuator_position.tolist()
-        msg.actuator_force_n = out.actuator_force_n.tolist()
-        msg.connection_stretch_m = out.connection_stretch_m.tolist()
-        msg.actuator_healthy = out.actuator_healthy.tolist()
-        msg.u_a, msg.v_a, msg.u_b, msg.v_b = (float(v) for v in out.halves)
-        msg.lateral_offset_x_m, msg.lateral_offset_y_m = (float(v) for v in out.lateral_offset_m)
-        msg.status_message = out.status_message
-        return msg
+        u_a, v_a, u_b, v_b = (float(v) for v in out.halves)
+        offset_x_m, offset_y_m = (float(v) for v in out.lateral_offset_m)
+        return _joint_estimate(
+            header=header, mode=self._config.mode.value, joint_names=self._joint_names,
+            position=out.position.tolist(), velocity=out.velocity.tolist(), valid=out.valid.tolist(),
+            actuator_names=self._actuator_names, actuator_position=out.actuator_position.tolist(),
+            actuator_force_n=out.actuator_force_n.tolist(), connection_stretch_m=out.connection_stretch_m.tolist(),
+            actuator_healthy=out.actuator_healthy.tolist(), u_a=u_a, v_a=v_a, u_b=u_b, v_b=v_b,
+            lateral_offset_x_m=offset_x_m, lateral_offset_y_m=offset_y_m, status_message=out.status_message)
 
     def _report(self) -> None:
         last = self._last

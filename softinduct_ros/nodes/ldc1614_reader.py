@@ -32,7 +32,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from builtin_interfaces.msg import Time
 from rclpy.qos import qos_profile_sensor_data
+from std_msgs.msg import Header
 
 from softinduct_msgs.msg import InductanceArray
 from softinduct_ros.errors import ConfigurationError
@@ -54,10 +56,13 @@ from softinduct_ros.ldc1614 import (
 from softinduct_ros.ldc1614.reader import POLLS_PER_SCAN, ReaderHealth, ResilientReader
 from softinduct_ros.nodes.base import SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["PARAMETERS", "Ldc1614ReaderNode", "main"]
+
+_time, _header, _inductance_array = builder_for(Time), builder_for(Header), builder_for(InductanceArray)
 
 _DEGLITCH = {"auto": None, "1MHz": Deglitch.MHZ_1_0, "3.3MHz": Deglitch.MHZ_3_3,
              "10MHz": Deglitch.MHZ_10, "33MHz": Deglitch.MHZ_33}
@@ -224,16 +229,11 @@ class Ldc1614ReaderNode(SoftinductNode):
 
     def _message(self, scan: Scan, stamp_ns: int) -> InductanceArray:
         """A new message of ``scan``, stamped ``stamp_ns`` (node clock, ns)."""
-        msg = InductanceArray()
-        header = msg.header
-        header.stamp.sec, header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
-        header.frame_id = self.params["frame_id"]
-        msg.channel_names = self._names
-        msg.data_codes = scan.code_values
-        msg.frequency_hz = scan.frequency_values_hz
-        msg.inductance_h = scan.inductance_values_h
-        msg.error_flags = scan.error_flag_values
-        msg.sequence = self._sequence
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        msg = _inductance_array(
+            header=_header(stamp=_time(sec=sec, nanosec=nanosec), frame_id=self.params["frame_id"]),
+            channel_names=self._names, data_codes=scan.code_values, frequency_hz=scan.frequency_values_hz,
+            inductance_h=scan.inductance_values_h, error_flags=scan.error_flag_values, sequence=self._sequence)
         self._sequence = (self._sequence + 1) & 0xFFFFFFFF
         self._published_in_window += 1
         return msg

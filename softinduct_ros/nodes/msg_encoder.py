@@ -21,8 +21,6 @@ from __future__ import annotations
 
 import array
 import functools
-import importlib
-import re
 import struct
 import sys
 from collections.abc import Callable
@@ -30,22 +28,11 @@ from typing import Any
 
 from rclpy.serialization import serialize_message
 
+from softinduct_ros.nodes.msg_fields import ARRAY, PRIMITIVES, SEQUENCE, Unsupported, is_string, message_class
+
 __all__ = ["serializer_for"]
 
 _ENCAPSULATION = b"\x00\x01\x00\x00"
-#: primitive type -> (struct code, size); the size is also the alignment.
-_PRIMITIVES: dict[str, tuple[str, int]] = {
-    "boolean": ("?", 1), "int8": ("b", 1), "uint8": ("B", 1), "int16": ("h", 2), "uint16": ("H", 2),
-    "int32": ("i", 4), "uint32": ("I", 4), "int64": ("q", 8), "uint64": ("Q", 8),
-    "float": ("f", 4), "double": ("d", 8),
-}
-_SEQUENCE = re.compile(r"^sequence<(?P<element>[^,>]+)(?:, ?\d+)?>$")
-_ARRAY = re.compile(r"^(?P<element>[^\[]+)\[(?P<size>\d+)\]$")
-_BOUNDED_STRING = re.compile(r"^string<=\d+$")
-
-
-class _Unsupported(Exception):
-    """A field type the generator does not handle (rclpy serialises the message instead)."""
 
 
 def serializer_for(msg_type: type) -> Callable[[Any], bytes]:
@@ -58,8 +45,8 @@ def _serializer(msg_type: type) -> Callable[[Any], bytes]:
     if sys.byteorder != "little":
         return serialize_message
     try:
-        writer = _writer(msg_type)
-    except _Unsupported:
+        writer = _writer(msg_type, aligned=True)
+    except Unsupported:
         return serialize_message
 
     def serialize(msg: Any) -> bytes:
@@ -74,71 +61,132 @@ def _serializer(msg_type: type) -> Callable[[Any], bytes]:
 
 
 @functools.cache
-def _writer(msg_type: type) -> Callable[[bytearray, Any], None]:
-    """Compile ``write(buf, msg)`` appending the fields of ``msg_type`` (raises _Unsupported)."""
-    lines = ["def write(buf, m):"]
-    namespace: dict[str, Any] = {"struct": struct, "_strings": _strings, "_U32": _U32}
-    for index, (field, kind) in enumerate(msg_type.get_fields_and_field_types().items()):
-        lines += _field_code(f"m._{field}", kind, f"f{index}", namespace)
-    if len(lines) == 1:
-        lines.append("    buf += b'\\x00'")  # an empty message is one (dummy) byte in CDR
-    exec("\n".join(lines), namespace)  # noqa: S102 - source built from the message definition only
-    return namespace["write"]
+def _writer(msg_type: type, aligned: bool = False) -> Callable[[bytearray, Any], None]:
+    """Compile ``write(buf, m)`` appending the fields of ``msg_type`` (raises Unsupported).
+
+    ``aligned``: ``buf`` holds the encapsulation only, so every offset is known until the first
+    string or sequence; the writer of a message inside a sequence knows none."""
+    code = _Code(aligned)
+    code.message("m", msg_type, 0)
+    return code.compile()
 
 
-def _align(size: int) -> list[str]:
-    if size == 1:
-        return []
-    return [f"    pad = -(len(buf) - 4) % {size}", "    if pad:", "        buf += bytes(pad)"]
+class _Code:
+    """The source of one writer. Nested messages are written inline; consecutive primitives at
+    offsets known when the code is generated become one ``struct`` pack with their padding in it."""
 
+    def __init__(self, aligned: bool) -> None:
+        self.lines = ["def write(buf, m):"]
+        self.namespace: dict[str, Any] = {"struct": struct, "_strings": _strings, "_U32": _U32}
+        self._format, self._values = "<", []  # the pending pack
+        # what is known of len(buf) - 4 here: offset % modulus == residue (modulus 1: nothing)
+        self.modulus, self.residue = (8, 0) if aligned else (1, 0)
+        self._tags = 0
 
-def _field_code(value: str, kind: str, tag: str, namespace: dict[str, Any]) -> list[str]:
-    """Source lines appending one field ``value`` of ROS type ``kind``."""
-    if kind in _PRIMITIVES:
-        code, size = _PRIMITIVES[kind]
-        namespace[f"_S_{kind}"] = struct.Struct(f"<{code}")
-        return [*_align(size), f"    buf += _S_{kind}.pack({value})"]
-    if kind == "octet":
-        return [f"    if len({value}) != 1:", "        raise ValueError('octet')", f"    buf += {value}"]
-    if kind == "string" or _BOUNDED_STRING.match(kind):
-        return [f"    raw = {value}.encode()", *_align(4), "    buf += _U32.pack(len(raw) + 1)", "    buf += raw",
-                "    buf += b'\\x00'"]
-    sequence, array = _SEQUENCE.match(kind), _ARRAY.match(kind)
-    if sequence:
-        return _elements_code(value, sequence["element"], None, tag, namespace)
-    if array:
-        return _elements_code(value, array["element"], int(array["size"]), tag, namespace)
-    if "/" in kind:
-        namespace[f"_W_{tag}"] = _writer(_message_class(kind))
-        return [f"    _W_{tag}(buf, {value})"]
-    raise _Unsupported(kind)
+    def compile(self) -> Callable[[bytearray, Any], None]:
+        self._flush()
+        if len(self.lines) == 1:
+            self.lines.append("    buf += b'\\x00'")  # an empty message is one (dummy) byte in CDR
+        exec("\n".join(self.lines), self.namespace)  # noqa: S102 - source built from the message definition only
+        return self.namespace["write"]
 
+    def message(self, value: str, msg_type: type, depth: int) -> None:
+        for field, kind in msg_type.get_fields_and_field_types().items():
+            self.field(f"{value}._{field}", kind, depth)
 
-def _elements_code(value: str, element: str, size: int | None, tag: str, namespace: dict[str, Any]) -> list[str]:
-    """A sequence (``size`` None: with its uint32 count) or a fixed array of ``element``."""
-    lines = [f"    v = {value}"]
-    if size is None:
-        lines += [*_align(4), "    buf += _U32.pack(len(v))"]
-    else:
-        lines += [f"    if len(v) != {size}:", "        raise ValueError('array size')"]
-    if element in _PRIMITIVES and element != "boolean":
-        code, item = _PRIMITIVES[element]
-        if item > 1:
-            lines += ["    if len(v):", *["    " + line for line in _align(item)]]
-        pack = f"buf += struct.pack('<%d{code}' % len(v), *v)"
-        if array.array(code).itemsize != item:  # array.array items are not the CDR element here
-            return [*lines, f"    {pack}"]
-        # rclpy keeps numeric sequences as array.array of this code: their bytes are the elements
-        return [*lines, f"    if getattr(v, 'typecode', None) == '{code}':", "        buf += v.tobytes()",
-                "    else:", f"        {pack}"]
-    if element == "boolean":
-        return [*lines, "    buf += struct.pack('<%d?' % len(v), *v)"]
-    if element == "string" or _BOUNDED_STRING.match(element):
-        return [*lines, *_align(4), "    buf += _strings(tuple(v))"]
-    if "/" in element:
-        namespace[f"_W_{tag}"] = _writer(_message_class(element))
-        return [*lines, "    for item in v:", f"        _W_{tag}(buf, item)"]
-    raise _Unsupported(element)
+    def field(self, value: str, kind: str, depth: int) -> None:
+        if kind in PRIMITIVES:
+            self.primitive(*PRIMITIVES[kind], value)
+        elif kind == "octet":
+            self._flush()
+            self._emit(f"if len({value}) != 1:", "    raise ValueError('octet')", f"buf += {value}")
+            self._advanced(1)
+        elif is_string(kind):
+            raw = self._name("raw")
+            self._emit(f"{raw} = {value}.encode()")
+            self.primitive("I", 4, f"len({raw}) + 1")
+            self._flush()
+            self._emit(f"buf += {raw}", "buf += b'\\x00'")
+            self.modulus, self.residue = 1, 0
+        elif (sequence := SEQUENCE.match(kind)) is not None:
+            self.elements(value, sequence["element"], None)
+        elif (fixed := ARRAY.match(kind)) is not None:
+            self.elements(value, fixed["element"], int(fixed["size"]))
+        elif "/" in kind:
+            self.message(value, message_class(kind), depth + 1)
+        else:
+            raise Unsupported(kind)
+
+    def primitive(self, code: str, size: int, value: str) -> None:
+        """Append one primitive to the pending pack, aligned to ``size``."""
+        if size > self.modulus:  # the padding depends on what came before: pad at run time
+            self._flush()
+            self._pad(size)
+            self.modulus, self.residue = size, 0
+        pad = -self.residue % size
+        self._format += "x" * pad + code
+        self._values.append(value)
+        self.residue = (self.residue + pad + size) % self.modulus
+
+    def elements(self, value: str, element: str, size: int | None) -> None:
+        """A sequence (``size`` None: with its uint32 count) or a fixed array of ``element``."""
+        items = self._name("v")
+        self._emit(f"{items} = {value}")
+        if size is None:
+            self.primitive("I", 4, f"len({items})")
+        self._flush()
+        if size is not None:
+            self._emit(f"if len({items}) != {size}:", "    raise ValueError('array size')")
+        if element in PRIMITIVES and element != "boolean":
+            code, item = PRIMITIVES[element]
+            if item > 1 and (item > self.modulus or -self.residue % item):
+                self._emit(f"if {items}:")
+                self._pad(item, indent="    ")
+            pack = f"buf += struct.pack('<%d{code}' % len({items}), *{items})"
+            if array.array(code).itemsize != item:  # array.array items are not the CDR element here
+                self._emit(pack)
+            else:  # rclpy keeps numeric sequences as array.array of this code: their bytes are the elements
+                self._emit(f"if getattr({items}, 'typecode', None) == '{code}':", f"    buf += {items}.tobytes()",
+                           "else:", f"    {pack}")
+        elif element == "boolean":
+            self._emit(f"buf += bytes(map(bool, {items}))")
+        elif is_string(element):
+            self._pad(4)  # nothing to do after the count
+            self._emit(f"buf += _strings(tuple({items}))")
+        elif "/" in element:
+            writer = self._name("_W")
+            self.namespace[writer] = _writer(message_class(element))
+            self._emit(f"for item in {items}:", f"    {writer}(buf, item)")
+        else:
+            raise Unsupported(element)
+        self.modulus, self.residue = 1, 0
+
+    def _advanced(self, size: int) -> None:
+        self.residue = (self.residue + size) % self.modulus
+
+    def _pad(self, size: int, indent: str = "") -> None:
+        """Padding of ``buf`` to ``size``, written now where the offset is known (the pending pack
+        must be flushed)."""
+        if size <= self.modulus:
+            if -self.residue % size:
+                self._emit(f"{indent}buf += bytes({-self.residue % size})")
+        else:
+            self._emit(f"{indent}pad = -(len(buf) - 4) % {size}", f"{indent}if pad:", f"{indent}    buf += bytes(pad)")
+
+    def _flush(self) -> None:
+        if self._format == "<":
+            return
+        packer = self._name("_S")
+        self.namespace[packer] = struct.Struct(self._format)
+        self._emit(f"buf += {packer}.pack({', '.join(self._values)})")
+        self._format, self._values = "<", []
+
+    def _emit(self, *lines: str) -> None:
+        self.lines += [f"    {line}" for line in lines]
+
+    def _name(self, prefix: str) -> str:
+        self._tags += 1
+        return f"{prefix}{self._tags}"
 
 
 _U32 = struct.Struct("<I")
@@ -154,13 +202,3 @@ def _strings(items: tuple[str, ...]) -> bytes:
             out += bytes(-len(out) % 4)
         out += _U32.pack(len(raw) + 1) + raw + b"\x00"
     return bytes(out)
-
-
-def _message_class(kind: str) -> type:
-    """``pkg/Name`` or ``pkg/msg/Name`` -> the Python class (raises _Unsupported if not importable)."""
-    parts = kind.split("/")
-    package, name = parts[0], parts[-1]
-    try:
-        return getattr(importlib.import_module(f"{package}.msg"), name)
-    except (ImportError, AttributeError) as err:
-        raise _Unsupported(kind) from err

@@ -42,6 +42,7 @@ from std_msgs.msg import Header
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, PressureArray
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 from softinduct_ros.sim.bellows_joint import BellowsConfig, BellowsJoint
@@ -52,6 +53,10 @@ from softinduct_ros.sim.protocols import BedKind
 from softinduct_ros.sim.revolute import RevoluteConfig, RevoluteJoint
 
 __all__ = ["PARAMETERS", "PlantSimNode", "main"]
+
+_time, _header, _clock = builder_for(Time), builder_for(Header), builder_for(Clock)
+_inductance_array, _pressure_array = builder_for(InductanceArray), builder_for(PressureArray)
+_joint_state, _actuator_length_array = builder_for(JointState), builder_for(ActuatorLengthArray)
 
 PARAMETERS = (
     ParameterSpec("model", str, "revolute", "simulated test bed", read_only=True,
@@ -227,24 +232,24 @@ class PlantSimNode(SoftinductNode):
         else:
             nanoseconds = round(sim_time_s * 1e9)
         sec, nanosec = divmod(nanoseconds, 10**9)
-        return Time(sec=sec, nanosec=nanosec)
+        return _time(sec=sec, nanosec=nanosec)
 
     def _publish(self, obs: Observation) -> None:
         stamp, const = self._stamp(obs.time_s), self._constants
-        header = Header(stamp=stamp, frame_id="sim")  # shared: published messages are never modified
+        header = _header(stamp=stamp, frame_id="sim")  # shared: published messages are never modified
         pubs = self._pubs
-        pubs["inductance"].publish(InductanceArray(
+        pubs["inductance"].publish(_inductance_array(
             header=header, channel_names=const["channel_names"], data_codes=const["zeros"],
             frequency_hz=const["nans"], error_flags=const["zeros"], inductance_h=_floats(obs.coil_inductance_h),
             sequence=self._stats["steps"] % 2**32))
-        pubs["pressures"].publish(PressureArray(header=header, names=self._names, pressure_pa=_floats(obs.pressure_pa)))
-        pubs["truth"].publish(JointState(header=header, name=list(obs.truth_names),
-                                         position=_floats(obs.truth_position), velocity=_floats(obs.truth_velocity)))
-        pubs["lengths"].publish(ActuatorLengthArray(
+        pubs["pressures"].publish(_pressure_array(header=header, names=self._names, pressure_pa=_floats(obs.pressure_pa)))
+        pubs["truth"].publish(_joint_state(header=header, name=list(obs.truth_names),
+                                           position=_floats(obs.truth_position), velocity=_floats(obs.truth_velocity)))
+        pubs["lengths"].publish(_actuator_length_array(
             header=header, names=self._names, length_m=_floats(obs.actuator_length_m),
             velocity_m_per_s=const["nans"], valid=const["valid"]))
         if self._clock_pub is not None:
-            self._clock_pub.publish(Clock(clock=stamp))
+            self._clock_pub.publish(_clock(clock=stamp))
 
     def _report(self) -> None:
         with self._lock:

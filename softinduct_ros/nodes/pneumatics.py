@@ -55,7 +55,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Header
 from std_srvs.srv import Trigger
 
 from softinduct_msgs.msg import PressureArray
@@ -79,10 +79,13 @@ from softinduct_ros.hardware.valves import (
 from softinduct_ros.nodes.base import STAMP_PARAMETERS, SoftinductNode
 from softinduct_ros.nodes.cycle_gaps import CycleGaps
 from softinduct_ros.nodes.diagnostics import Level
+from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.parameters import ParameterSpec
 from softinduct_ros.nodes.runtime import main_for
 
 __all__ = ["ESTOP_QOS", "PARAMETERS", "PneumaticsNode", "main", "safety_config"]
+
+_header, _pressure_array = builder_for(Header), builder_for(PressureArray)
 
 #: /estop is latched: a late subscriber still gets the last value.
 ESTOP_QOS = QoSProfile(
@@ -363,17 +366,16 @@ class PneumaticsNode(SoftinductNode):
         self._topic_output.write(output)
 
     def _publish_command(self, output: NDArray[np.float64]) -> None:
-        msg = PressureArray(names=list(self._names), pressure_pa=[float(v) for v in output])
-        msg.header.stamp = self._command_stamp or self.get_clock().now().to_msg()
-        self._valve_pub.publish(msg)
+        stamp = self._command_stamp or self.get_clock().now().to_msg()
+        self._valve_pub.publish(_pressure_array(header=_header(stamp=stamp), names=list(self._names),
+                                                pressure_pa=[float(v) for v in output]))
 
     def _read_pressures(self, link: RetryingDevice[Ads1115PressureInput], publisher: Any) -> None:
         pressures = link.use(time.monotonic(), lambda adc: adc.read())
         if pressures is None:
             return
-        msg = PressureArray(names=list(self._names), pressure_pa=[float(v) for v in pressures])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        publisher.publish(msg)
+        publisher.publish(_pressure_array(header=_header(stamp=self.get_clock().now().to_msg()), names=list(self._names),
+                                          pressure_pa=[float(v) for v in pressures]))
 
     # --- diagnostics -------------------------------------------------------------------------
 
