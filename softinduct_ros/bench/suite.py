@@ -437,6 +437,9 @@ def run_models_section(options: SuiteOptions) -> tuple[dict[str, Any], list[dict
     config = f"CDR for an in-process recorder, best of {serialized['repeats']} x {serialized['calls']} (nodes.serialization_bench)"
     figures += [figure(f"serialise {name}", row["ours_us"], "us", config, row["rclpy_us"],
                        "rclpy serialize_message (same process)") for name, row in serialized["types"].items()]
+    config = f"a message with its Header, best of {serialized['repeats']} x {serialized['calls']} (nodes.serialization_bench)"
+    figures += [figure(f"build {name}", row["build_us"], "us", config, row["constructor_us"],
+                       "rosidl-generated constructor (same process)") for name, row in serialized["types"].items()]
     return {"bellows": bellows_result, "sim": sim_result["real_time_factor"], "cores": cores,
             "serialization": serialized}, figures
 
