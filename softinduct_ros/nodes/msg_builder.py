@@ -12,13 +12,15 @@ Field values are not checked (rclpy does not check them either unless ``ROS_PYTH
 a wrong value is refused when the message is published or serialised, as before.
 
 A type with a field the generator does not handle (fixed-size arrays, which rosidl keeps as numpy
-arrays) gets its generated constructor, so :func:`builder_for` serves every type.
+arrays) gets its generated constructor, so :func:`builder_for` serves every type; so does every
+type while ``ROS_PYTHON_CHECK_FIELDS=1`` asks the generated code to check each field.
 """
 
 from __future__ import annotations
 
 import array
 import functools
+import keyword
 from collections.abc import Callable
 from typing import Any
 
@@ -40,8 +42,12 @@ def builder_for(msg_type: type) -> Callable[..., Any]:
 @functools.cache
 def _builder(msg_type: type) -> Callable[..., Any]:
     template = msg_type()  # the generated constructor's defaults
+    if getattr(template, "_check_fields", False):
+        raise Unsupported("ROS_PYTHON_CHECK_FIELDS=1: the generated constructor checks the fields")
     namespace: dict[str, Any] = {"_new": object.__new__, "_cls": msg_type, "_array": array.array, "_M": _MISSING}
     fields = msg_type.get_fields_and_field_types()
+    if any(keyword.iskeyword(name) for name in fields):
+        raise Unsupported("a field named like a Python keyword")
     keywords = "".join(f", {name}=_M" for name in fields)
     lines = [f"def build({'*' + keywords if fields else ''}):", "    m = _new(_cls)"]
     if "_check_fields" in getattr(msg_type, "__slots__", ()):

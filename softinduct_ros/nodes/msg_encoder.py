@@ -140,7 +140,7 @@ class _Code:
         if element in PRIMITIVES and element != "boolean":
             code, item = PRIMITIVES[element]
             if item > 1 and (item > self.modulus or -self.residue % item):
-                self._emit(f"if {items}:")
+                self._emit(f"if len({items}):")  # (a fixed-size array is a numpy array)
                 self._pad(item, indent="    ")
             pack = f"buf += struct.pack('<%d{code}' % len({items}), *{items})"
             if array.array(code).itemsize != item:  # array.array items are not the CDR element here

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import array
+import sys
 from typing import Any
 
 import pytest
@@ -14,6 +15,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Empty, Header
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, JointEstimate, PressureArray
+from softinduct_ros.nodes import msg_builder
 from softinduct_ros.nodes.msg_builder import builder_for
 from softinduct_ros.nodes.msg_encoder import serializer_for
 
@@ -73,6 +75,18 @@ def test_numeric_sequences_are_copied_as_the_setters_copy_them() -> None:
 
 def test_a_type_with_fixed_size_arrays_keeps_its_generated_constructor() -> None:
     assert builder_for(Imu) is Imu  # orientation_covariance is a numpy float64[9]
+
+
+def test_with_ros_python_check_fields_the_generated_constructor_checks(monkeypatch: pytest.MonkeyPatch) -> None:
+    module = sys.modules[PressureArray.__module__]
+    monkeypatch.setattr(module, "ros_python_check_fields", "1")  # what ROS_PYTHON_CHECK_FIELDS=1 sets at import
+    msg_builder._builder.cache_clear()
+    try:
+        assert builder_for(PressureArray) is PressureArray
+    finally:
+        monkeypatch.undo()
+        msg_builder._builder.cache_clear()
+    assert builder_for(PressureArray) is not PressureArray
 
 
 def test_a_bad_value_is_refused_when_the_message_is_serialised() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from typing import Any
+from unittest import mock
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -12,11 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.serialization import deserialize_message, serialize_message
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import CameraInfo, JointState
 from std_msgs.msg import Bool, Empty, Header, Int32, String
 
 from softinduct_msgs.msg import ActuatorLengthArray, InductanceArray, JointEstimate, PressureArray
 from softinduct_ros.bags.typestore import default_typestore
+from softinduct_ros.nodes import msg_encoder
 from softinduct_ros.nodes.msg_encoder import serializer_for
 
 STORE = default_typestore()
@@ -32,8 +34,10 @@ def _ros_name(msg: Any) -> str:
 
 def _check(msg: Any) -> None:
     """rclpy decodes our bytes to ``msg``; rosbags decodes them (its size check included) and writes the same
-    bytes back. (rclpy's own bytes carry uninitialised padding, so they are not compared directly.)"""
-    ours = serializer_for(type(msg))(msg)
+    bytes back. (rclpy's own bytes carry uninitialised padding, so they are not compared directly.) The
+    generated code wrote them: falling back to rclpy's serialiser fails the check."""
+    with mock.patch.object(msg_encoder, "serialize_message", side_effect=AssertionError("fell back to rclpy")):
+        ours = serializer_for(type(msg))(msg)
     assert ours[:4] == b"\x00\x01\x00\x00"
     assert _same(deserialize_message(ours, type(msg)), msg)
     assert bytes(STORE.serialize_cdr(STORE.deserialize_cdr(ours, _ros_name(msg)), _ros_name(msg))) == ours
@@ -90,6 +94,7 @@ def test_joint_estimates(header: Header, mode: str, joints: list[str], values: l
                                              values=[KeyValue(key="k", value="v"), KeyValue(key="", value="w")])]),
     Log(name="node", msg="hello", file="f.py", function="g", line=7, level=20),
     PoseWithCovariance(covariance=[float(i) for i in range(36)]),  # a fixed-size array
+    CameraInfo(distortion_model="plumb_bob", d=[0.1, -0.2], k=[float(i) for i in range(9)]),  # one after a sequence
 ], ids=lambda m: type(m).__name__)
 def test_other_message_types(msg: Any) -> None:
     _check(msg)
