@@ -44,19 +44,21 @@ def _builder(msg_type: type) -> Callable[..., Any]:
     template = msg_type()  # the generated constructor's defaults
     if getattr(template, "_check_fields", False):
         raise Unsupported("ROS_PYTHON_CHECK_FIELDS=1: the generated constructor checks the fields")
-    namespace: dict[str, Any] = {"_new": object.__new__, "_cls": msg_type, "_array": array.array, "_M": _MISSING}
+    # every name of the generated code but the fields starts with "_", which a ROS field name cannot
+    namespace: dict[str, Any] = {"_new": object.__new__, "_cls": msg_type, "_array": array.array, "_list": list,
+                                 "_M": _MISSING}
     fields = msg_type.get_fields_and_field_types()
     if any(keyword.iskeyword(name) for name in fields):
         raise Unsupported("a field named like a Python keyword")
     keywords = "".join(f", {name}=_M" for name in fields)
-    lines = [f"def build({'*' + keywords if fields else ''}):", "    m = _new(_cls)"]
+    lines = [f"def build({'*' + keywords if fields else ''}):", "    _m = _new(_cls)"]
     if "_check_fields" in getattr(msg_type, "__slots__", ()):
-        lines.append(f"    m._check_fields = {template._check_fields!r}")
+        lines.append("    _m._check_fields = False")
     for index, (name, kind) in enumerate(fields.items()):
         given, default = _field_code(name, kind, getattr(template, f"_{name}"), f"f{index}", namespace)
-        lines += [f"    if {name} is _M:", f"        m._{name} = {default}", "    else:",
-                  f"        m._{name} = {given}"]
-    lines.append("    return m")
+        lines += [f"    if {name} is _M:", f"        _m._{name} = {default}", "    else:",
+                  f"        _m._{name} = {given}"]
+    lines.append("    return _m")
     exec("\n".join(lines), namespace)  # noqa: S102 - source built from the message definition only
     build = namespace["build"]
     build.__doc__ = f"A new {msg_type.__name__} (softinduct_ros.nodes.msg_builder)."
@@ -88,7 +90,7 @@ def _field_code(name: str, kind: str, default: Any, tag: str, namespace: dict[st
         if not isinstance(default, list) or not all(isinstance(v, _IMMUTABLE) for v in default):
             raise Unsupported(kind)
         namespace[f"_D_{tag}"] = tuple(default)
-        return name, f"list(_D_{tag})"
+        return name, f"_list(_D_{tag})"
     if "/" in kind:
         namespace[f"_B_{tag}"] = _builder(message_class(kind))
         return name, f"_B_{tag}()"
