@@ -12,11 +12,20 @@ from pathlib import Path
 import pytest
 from reliability_figures import record_figure
 from reliability_graph import Monitor, start_node
-from ros_testing import PYTHON, ProcessGroup, wait_for
+from ros_testing import PYTHON, ProcessGroup, udp_loopback_environment, wait_for
 
 pytestmark = pytest.mark.ros
 
 GARBAGE = str(Path(__file__).with_name("reliability_garbage.py"))
+
+
+@pytest.fixture
+def ros_env() -> dict[str, str]:
+    """UDP over loopback, no shared memory: in one fresh-clone run (2026-12-24, after the suite's
+    SIGKILL tests) this domain's pneumatics never received a set-point that its matched sender
+    wrote 4,946 times, the lost-topic symptom of a jammed shared-memory port (docs/performance.md,
+    run Z). Domains are as separate on UDP, where they are separate ports."""
+    return udp_loopback_environment()
 
 
 def test_commands_in_one_domain_do_not_reach_a_graph_in_another(processes: ProcessGroup, tmp_path: Path,
