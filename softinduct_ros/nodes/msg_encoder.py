@@ -67,7 +67,7 @@ def _writer(msg_type: type, aligned: bool = False) -> Callable[[bytearray, Any],
     ``aligned``: ``buf`` holds the encapsulation only, so every offset is known until the first
     string or sequence; the writer of a message inside a sequence knows none."""
     code = _Code(aligned)
-    code.message("m", msg_type, 0)
+    code.message("m", msg_type)
     return code.compile()
 
 
@@ -77,7 +77,7 @@ class _Code:
 
     def __init__(self, aligned: bool) -> None:
         self.lines = ["def write(buf, m):"]
-        self.namespace: dict[str, Any] = {"struct": struct, "_strings": _strings, "_U32": _U32}
+        self.namespace: dict[str, Any] = {"struct": struct, "_strings": _strings}
         self._format, self._values = "<", []  # the pending pack
         # what is known of len(buf) - 4 here: offset % modulus == residue (modulus 1: nothing)
         self.modulus, self.residue = (8, 0) if aligned else (1, 0)
@@ -90,11 +90,11 @@ class _Code:
         exec("\n".join(self.lines), self.namespace)  # noqa: S102 - source built from the message definition only
         return self.namespace["write"]
 
-    def message(self, value: str, msg_type: type, depth: int) -> None:
+    def message(self, value: str, msg_type: type) -> None:
         for field, kind in msg_type.get_fields_and_field_types().items():
-            self.field(f"{value}._{field}", kind, depth)
+            self.field(f"{value}._{field}", kind)
 
-    def field(self, value: str, kind: str, depth: int) -> None:
+    def field(self, value: str, kind: str) -> None:
         if kind in PRIMITIVES:
             self.primitive(*PRIMITIVES[kind], value)
         elif kind == "octet":
@@ -113,7 +113,7 @@ class _Code:
         elif (fixed := ARRAY.match(kind)) is not None:
             self.elements(value, fixed["element"], int(fixed["size"]))
         elif "/" in kind:
-            self.message(value, message_class(kind), depth + 1)
+            self.message(value, message_class(kind))
         else:
             raise Unsupported(kind)
 
